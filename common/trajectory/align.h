@@ -4,11 +4,18 @@
 
 #include "absl/status/statusor.h"
 #include "common/geometry/sim3.h"
+#include "common/strings/vocabulary.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench {
 
 enum class AlignmentMode { kNone, kSe3, kSim3, kPosYaw };
+// Proto numbers: gtbench.v1.Alignment (UNSPECIFIED means none).
+inline constexpr Vocabulary<AlignmentMode, 4> kAlignmentModes{
+    "alignment",
+    {{{AlignmentMode::kNone, "none", 1}, {AlignmentMode::kSe3, "se3", 2},
+      {AlignmentMode::kSim3, "sim3", 3}, {AlignmentMode::kPosYaw, "posyaw", 4}}},
+    AlignmentMode::kNone};
 
 struct AlignmentOptions {
   AlignmentMode mode = AlignmentMode::kNone;

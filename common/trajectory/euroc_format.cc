@@ -14,7 +14,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/trajectory/formats_internal.h"
 #include "common/trajectory/pose_sink.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench::internal {

@@ -16,18 +16,18 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 #include "common/trajectory/formats_internal.h"
 #include "common/trajectory/pose_checks.h"
 #include "common/trajectory/stream_parser.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench {
 namespace {
 
-using internal::LineError;
-using internal::SourceLine;
+using text::LineError;
+using text::SourceLine;
 
 // Files are read and parsed this much at a time: large enough that the
 // syscalls do not show, small enough to stay in cache.
@@ -40,7 +40,7 @@ using File = std::unique_ptr<std::FILE, FileCloser>;
 
 absl::Status FileError(int error_number, const std::string& path, std::string_view action) {
   return absl::ErrnoToStatus(error_number,
-                             absl::StrCat(path, ": cannot ", internal::AsAbsl(action)));
+                             absl::StrCat(path, ": cannot ", text::AsAbsl(action)));
 }
 
 // What FormatTrajectory promises the writers (formats_internal.h).
@@ -56,7 +56,7 @@ absl::Status CheckWritable(const Trajectory& trajectory, TrajectoryFormat format
         absl::StrCat("trajectory has ", n, " poses but ", trajectory.stamps_ns.size(), " stamps"));
   }
   if (format != TrajectoryFormat::kKitti && !trajectory.has_stamps()) {
-    return absl::InvalidArgumentError(absl::StrCat(internal::AsAbsl(TrajectoryFormatName(format)),
+    return absl::InvalidArgumentError(absl::StrCat(text::AsAbsl(TrajectoryFormatName(format)),
                                                    " needs stamps; the trajectory has none"));
   }
   for (size_t i = 0; i < n; ++i) {
@@ -78,30 +78,6 @@ absl::Status CheckWritable(const Trajectory& trajectory, TrajectoryFormat format
 }
 
 }  // namespace
-
-absl::StatusOr<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name) {
-  for (const TrajectoryFormat format : {TrajectoryFormat::kAuto, TrajectoryFormat::kTum,
-                                        TrajectoryFormat::kKitti, TrajectoryFormat::kEuroc}) {
-    if (name == TrajectoryFormatName(format)) return format;
-  }
-  return absl::InvalidArgumentError(absl::StrCat("unknown trajectory format ",
-                                                 internal::QuoteToken(name),
-                                                 " (expected tum, kitti, euroc or auto)"));
-}
-
-std::string_view TrajectoryFormatName(TrajectoryFormat format) {
-  switch (format) {
-    case TrajectoryFormat::kAuto:
-      return "auto";
-    case TrajectoryFormat::kTum:
-      return "tum";
-    case TrajectoryFormat::kKitti:
-      return "kitti";
-    case TrajectoryFormat::kEuroc:
-      return "euroc";
-  }
-  return "unknown";
-}
 
 namespace internal {
 
@@ -133,13 +109,13 @@ absl::StatusOr<TrajectoryFormat> DetectFormatOfLine(const SourceLine& at, std::s
 
 absl::StatusOr<TrajectoryFormat> DetectTrajectoryFormat(std::string_view content,
                                                         std::string_view source_name) {
-  internal::LineReader lines(content);
+  text::LineReader lines(content);
   std::string_view line;
   while (lines.Next(&line)) {
-    if (internal::IsBlankOrComment(line)) continue;
+    if (text::IsBlankOrComment(line)) continue;
     return internal::DetectFormatOfLine(SourceLine{source_name, lines.line_number()}, line);
   }
-  return internal::NoPosesError(source_name);
+  return text::NoPosesError(source_name);
 }
 
 std::string RepeatedStampWarning(std::string_view source_name, TrajectoryFormat format,
@@ -147,7 +123,7 @@ std::string RepeatedStampWarning(std::string_view source_name, TrajectoryFormat 
   const std::string stamp = format == TrajectoryFormat::kEuroc
                                 ? absl::StrCat(repeat.stamp_ns, " ns")
                                 : FormatDecimalSeconds(repeat.stamp_ns) + " s";
-  return absl::StrCat(internal::AsAbsl(source_name), ":", repeat.line, ": stamp ", stamp,
+  return absl::StrCat(text::AsAbsl(source_name), ":", repeat.line, ": stamp ", stamp,
                       " repeats line ", repeat.previous_line,
                       "'s; both poses kept, as evo keeps them");
 }

@@ -10,15 +10,27 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/strings/vocabulary.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench {
 
 enum class TrajectoryFormat { kAuto, kTum, kKitti, kEuroc };
-
-// "tum" | "kitti" | "euroc" | "auto" (case-sensitive).
-absl::StatusOr<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name);
-std::string_view TrajectoryFormatName(TrajectoryFormat format);
+// Case-sensitive names; proto numbers: gtbench.v1.TrajectoryFormat, whose
+// UNSPECIFIED means detect (auto).
+inline constexpr Vocabulary<TrajectoryFormat, 4> kTrajectoryFormats{
+    "trajectory format",
+    {{{TrajectoryFormat::kTum, "tum", 1},
+      {TrajectoryFormat::kKitti, "kitti", 2},
+      {TrajectoryFormat::kEuroc, "euroc", 3},
+      {TrajectoryFormat::kAuto, "auto", 0}}},
+    TrajectoryFormat::kAuto};
+inline absl::StatusOr<TrajectoryFormat> ParseTrajectoryFormat(std::string_view name) {
+  return kTrajectoryFormats.Parse(name);
+}
+inline std::string_view TrajectoryFormatName(TrajectoryFormat format) {
+  return kTrajectoryFormats.Name(format);
+}
 
 // Guesses the format from the first data line: 12 numbers -> KITTI, commas
 // -> EuRoC, 8 numbers -> TUM.

@@ -13,7 +13,7 @@
 #include "absl/status/statusor.h"
 #include "common/trajectory/formats.h"
 #include "common/trajectory/pose_sink.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench::internal {

@@ -12,7 +12,7 @@
 #include "common/trajectory/formats_internal.h"
 #include "common/trajectory/pose_checks.h"
 #include "common/trajectory/pose_sink.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench::internal {

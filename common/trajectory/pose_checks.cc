@@ -8,7 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/trajectory/formats.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 
 namespace gtbench::internal {
 namespace {
@@ -23,8 +23,8 @@ double OrthogonalityError(const Eigen::Matrix3d& R) {
 }  // namespace
 
 std::string QuaternionNormProblem(const Eigen::Quaterniond& q) {
-  return absl::StrCat("quaternion norm ", FormatDouble(q.norm()), " is too far from 1 (tolerance ",
-                      FormatDouble(kMaxQuaternionNormError), ")");
+  return absl::StrCat("quaternion norm ", text::FormatDouble(q.norm()), " is too far from 1 (tolerance ",
+                      text::FormatDouble(kMaxQuaternionNormError), ")");
 }
 
 Eigen::Matrix3d RotationFromQuaternion(const Eigen::Quaterniond& q) {
@@ -47,9 +47,9 @@ bool IsNearRotation(const Eigen::Matrix3d& R) {
 
 std::string RotationProblem(const Eigen::Matrix3d& R) {
   return absl::StrCat(
-      "not a rotation matrix: max |R^T R - I| = ", FormatDouble(OrthogonalityError(R)),
-      " (tolerance ", FormatDouble(kMaxRotationOrthogonalityError),
-      "), det = ", FormatDouble(R.determinant()), " (must be > 0)");
+      "not a rotation matrix: max |R^T R - I| = ", text::FormatDouble(OrthogonalityError(R)),
+      " (tolerance ", text::FormatDouble(kMaxRotationOrthogonalityError),
+      "), det = ", text::FormatDouble(R.determinant()), " (must be > 0)");
 }
 
 }  // namespace gtbench::internal

@@ -5,8 +5,8 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
-#include "common/trajectory/decimal_stamp.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/decimal_stamp.h"
+#include "common/text/text_fields.h"
 
 namespace gtbench::internal {
 namespace {

@@ -12,10 +12,30 @@
 #include "absl/status/status.h"
 #include "common/trajectory/formats.h"
 #include "common/trajectory/pose_checks.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench::internal {
+
+// The readers are written in common/text's terms.
+using text::AppendDouble;
+using text::AsAbsl;
+using text::DiagnoseLine;
+using text::FieldCursor;
+using text::FieldType;
+using text::IsBlankOrComment;
+using text::LineError;
+using text::LineLayout;
+using text::NoPosesError;
+using text::QuoteToken;
+using text::Separator;
+using text::SourceLine;
+using text::SplitCommas;
+using text::SplitWhitespace;
+using text::EstimateLineCount;
+using text::FormatDouble;
+using text::IsSpace;
+using text::kUtf8Bom;
 
 struct PoseSink {
   Trajectory trajectory;

@@ -15,18 +15,18 @@
 #include "common/trajectory/formats_internal.h"
 #include "common/trajectory/fresh_memory.h"
 #include "common/trajectory/pose_sink.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 
 namespace gtbench {
 namespace {
 
-using internal::IsSpace;
-using internal::LineError;
-using internal::SourceLine;
+using text::IsSpace;
+using text::LineError;
+using text::SourceLine;
 
 // A partial line longer than this is surely longer than kMaxLineBytes once
 // its byte order mark (line 1) and the "\r" of a "\r\n" are taken off.
-constexpr size_t kMaxHeldLineBytes = kMaxLineBytes + internal::kUtf8Bom.size() + 1;
+constexpr size_t kMaxHeldLineBytes = kMaxLineBytes + text::kUtf8Bom.size() + 1;
 
 absl::Status LongLineError(std::string_view source_name, size_t line_number) {
   return LineError(SourceLine{source_name, line_number},
@@ -106,7 +106,7 @@ absl::StatusOr<Trajectory> TrajectoryStreamParser::Finish() {
       return status;
     }
   }
-  if (sink_.trajectory.empty()) return internal::NoPosesError(source_name_);
+  if (sink_.trajectory.empty()) return text::NoPosesError(source_name_);
   return std::move(sink_.trajectory);
 }
 
@@ -123,11 +123,11 @@ absl::Status TrajectoryStreamParser::ParseCompleteLines(std::string_view text,
 
 absl::Status TrajectoryStreamParser::ParseLine(std::string_view line) {
   ++line_number_;
-  if (line_number_ == 1 && line.substr(0, internal::kUtf8Bom.size()) == internal::kUtf8Bom) {
-    line.remove_prefix(internal::kUtf8Bom.size());
+  if (line_number_ == 1 && line.substr(0, text::kUtf8Bom.size()) == text::kUtf8Bom) {
+    line.remove_prefix(text::kUtf8Bom.size());
   }
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-  if (internal::IsBlankOrComment(line)) return absl::OkStatus();
+  if (text::IsBlankOrComment(line)) return absl::OkStatus();
   const SourceLine at{source_name_, line_number_};
   if (line.size() > kMaxLineBytes) return LongLineError(source_name_, line_number_);
   if (reader_ == nullptr) {
@@ -143,8 +143,8 @@ absl::Status TrajectoryStreamParser::HoldPartialLine(std::string_view bytes) {
   partial_line_.append(bytes.data(), bytes.size());
   if (partial_line_.size() <= kMaxHeldLineBytes) return absl::OkStatus();
   std::string_view held = partial_line_;
-  if (line_number_ == 0 && held.substr(0, internal::kUtf8Bom.size()) == internal::kUtf8Bom) {
-    held.remove_prefix(internal::kUtf8Bom.size());
+  if (line_number_ == 0 && held.substr(0, text::kUtf8Bom.size()) == text::kUtf8Bom) {
+    held.remove_prefix(text::kUtf8Bom.size());
   }
   const auto first = std::find_if(held.begin(), held.end(), [](char c) { return !IsSpace(c); });
   if (first != held.end() && *first != '#') return LongLineError(source_name_, line_number_ + 1);
@@ -175,11 +175,11 @@ absl::Status TrajectoryStreamParser::ContinueLongLine(std::string_view* bytes) {
 }
 
 void TrajectoryStreamParser::Sample(std::string_view bytes) {
-  if (reserved_ || expected_bytes_ == 0 || sample_bytes_ >= internal::kLineCountSampleBytes) {
+  if (reserved_ || expected_bytes_ == 0 || sample_bytes_ >= text::kLineCountSampleBytes) {
     return;
   }
   const std::string_view sample =
-      bytes.substr(0, internal::kLineCountSampleBytes - sample_bytes_);
+      bytes.substr(0, text::kLineCountSampleBytes - sample_bytes_);
   sample_newlines_ += static_cast<size_t>(std::count(sample.begin(), sample.end(), '\n'));
   sample_bytes_ += sample.size();
   MaybeReserve();
@@ -187,11 +187,11 @@ void TrajectoryStreamParser::Sample(std::string_view bytes) {
 
 void TrajectoryStreamParser::MaybeReserve() {
   if (reserved_ || reader_ == nullptr || expected_bytes_ == 0) return;
-  const uint64_t full_sample = std::min<uint64_t>(internal::kLineCountSampleBytes, expected_bytes_);
+  const uint64_t full_sample = std::min<uint64_t>(text::kLineCountSampleBytes, expected_bytes_);
   if (sample_bytes_ < full_sample) return;
   reserved_ = true;
   Trajectory& t = sink_.trajectory;
-  t.Reserve(internal::EstimateLineCount(sample_bytes_, sample_newlines_, expected_bytes_,
+  t.Reserve(text::EstimateLineCount(sample_bytes_, sample_newlines_, expected_bytes_,
                                         reader_->min_line_bytes),
             reader_->stamped);
   internal::AdviseHugePages(t.stamps_ns);

@@ -10,10 +10,10 @@
 #include <Eigen/Geometry>
 
 #include "absl/status/status.h"
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 #include "common/trajectory/formats_internal.h"
 #include "common/trajectory/pose_sink.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "common/trajectory/trajectory.h"
 
 namespace gtbench::internal {

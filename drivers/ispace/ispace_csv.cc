@@ -4,17 +4,17 @@
 #include <cmath>
 
 #include "common/strings/str_cat.h"
-#include "common/trajectory/decimal_stamp.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/decimal_stamp.h"
+#include "common/text/text_fields.h"
 
 namespace gtbench::drivers {
 namespace {
 
-using internal::FieldCursor;
-using internal::LineLayout;
-using internal::LineReader;
-using internal::Separator;
-using internal::SourceLine;
+using text::FieldCursor;
+using text::LineLayout;
+using text::LineReader;
+using text::Separator;
+using text::SourceLine;
 
 constexpr std::array<std::string_view, 14> kColumns = {
     "time_s", "x_m", "y_m", "z_m", "qw", "qx", "qy", "qz", "sigma_x_m", "sigma_y_m", "sigma_z_m",
@@ -24,16 +24,16 @@ constexpr std::array<std::string_view, 14> kColumns = {
 
 absl::StatusOr<std::vector<ISpacePose>> ParseISpaceCsv(std::string_view text,
                                                         std::string_view source_name) {
-  const LineLayout layout{Separator::kComma, kColumns, internal::FieldType::kSecondsToNs, false};
+  const LineLayout layout{Separator::kComma, kColumns, text::FieldType::kSecondsToNs, false};
   std::vector<ISpacePose> poses;
   LineReader reader(text);
   std::string_view line;
   bool first_data_line = true;
   while (reader.Next(&line)) {
     const SourceLine at{source_name, reader.line_number()};
-    if (internal::IsBlankOrComment(line)) continue;
+    if (text::IsBlankOrComment(line)) continue;
     size_t start = 0;
-    while (start < line.size() && internal::IsSpace(line[start])) ++start;
+    while (start < line.size() && text::IsSpace(line[start])) ++start;
     if (first_data_line && line.substr(start).starts_with("time")) {
       first_data_line = false;
       continue;  // the header
@@ -44,23 +44,23 @@ absl::StatusOr<std::vector<ISpacePose>> ParseISpaceCsv(std::string_view text,
     double v[13];
     bool ok = cursor.NextSecondsToNs(&pose.stamp_ns);
     for (int i = 0; ok && i < 13; ++i) ok = cursor.NextDouble(&v[i]);
-    if (!ok || !cursor.AtEnd()) return internal::DiagnoseLine(at, line, layout);
+    if (!ok || !cursor.AtEnd()) return text::DiagnoseLine(at, line, layout);
     pose.position_m = Eigen::Vector3d(v[0], v[1], v[2]);
     Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
     if (std::abs(q.norm() - 1.0) > 1e-3) {
-      return internal::LineError(at, StrCat("quaternion norm ", q.norm(), " is not 1"));
+      return text::LineError(at, StrCat("quaternion norm ", q.norm(), " is not 1"));
     }
     pose.rotation = q.normalized();
     for (int i = 0; i < 6; ++i) {
       const double sigma = v[7 + i];
       if (sigma < 0) {
-        return internal::LineError(at, StrCat("column ", 9 + i, " (", kColumns[8 + i], "): sigma ",
+        return text::LineError(at, StrCat("column ", 9 + i, " (", kColumns[8 + i], "): sigma ",
                                               sigma, " is negative"));
       }
       pose.covariance(i, i) = sigma * sigma;
     }
     if (!poses.empty() && pose.stamp_ns <= poses.back().stamp_ns) {
-      return internal::LineError(at, "time does not increase");
+      return text::LineError(at, "time does not increase");
     }
     poses.push_back(pose);
   }
@@ -79,11 +79,11 @@ std::string WriteISpaceCsv(const std::vector<ISpacePose>& poses) {
                              p.rotation.z()};
     for (const double value : values) {
       out += ',';
-      internal::AppendDouble(value, &out);
+      text::AppendDouble(value, &out);
     }
     for (int i = 0; i < 6; ++i) {
       out += ',';
-      internal::AppendDouble(std::sqrt(p.covariance(i, i)), &out);
+      text::AppendDouble(std::sqrt(p.covariance(i, i)), &out);
     }
     out += '\n';
   }

@@ -28,7 +28,7 @@ add_executable(gtbench main.cc)
 target_compile_options(gtbench PRIVATE ${GTB_WARNINGS})
 if(GTB_CLI_STATIC_FOUND AND NOT GTBENCH_SANITIZE)
   target_link_libraries(gtbench PRIVATE
-    gtb_cli gtb_scoring_core gtb_trajectory gtb_geometry gtb_strings gtb_protos
+    gtb_cli gtb_scoring_core gtb_trajectory gtb_text gtb_geometry gtb_strings gtb_protos
     gtb_server_common gtb_crypto
     -Wl,-Bstatic -Wl,--start-group ${GTB_CLI_STATIC_LIBS} -Wl,--end-group -Wl,-Bdynamic
     Threads::Threads)

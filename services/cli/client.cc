@@ -68,7 +68,9 @@ std::unique_ptr<Client> Client::Connect(const ConnectionFlags& flags, int* error
   }
   grpc::ChannelArguments args;
   args.SetMaxReceiveMessageSize(64 << 20);
-  client->stub_ = v1::ScoringService::NewStub(grpc::CreateCustomChannel(server, *credentials, args));
+  auto channel = grpc::CreateCustomChannel(server, *credentials, args);
+  client->stub_ = v1::ScoringService::NewStub(channel);
+  client->auth_ = v1::AuthService::NewStub(channel);
   client->timeout_s_ = flags.timeout_s;
   return client;
 }

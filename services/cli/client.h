@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <grpcpp/grpcpp.h>
 
+#include "gtbench/v1/auth.grpc.pb.h"
 #include "gtbench/v1/scoring.grpc.pb.h"
 
 namespace gtbench::cli {
@@ -32,9 +33,11 @@ class Client {
   // A context with the bearer token and the deadline.
   std::unique_ptr<grpc::ClientContext> Context() const;
   v1::ScoringService::Stub& scoring() { return *stub_; }
+  v1::AuthService::Stub& auth() { return *auth_; }
 
  private:
   std::unique_ptr<v1::ScoringService::Stub> stub_;
+  std::unique_ptr<v1::AuthService::Stub> auth_;
   std::string token_;
   double timeout_s_ = 600;
 };

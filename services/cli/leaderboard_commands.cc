@@ -1,4 +1,4 @@
-// leaderboard and token create.
+// leaderboard.
 #include <cstdio>
 #include <iostream>
 
@@ -63,22 +63,6 @@ int LeaderboardShow(const Flags& f) {
     return kExitOk;
   }
   std::fputs(LeaderboardTable(board).c_str(), stdout);
-  return kExitOk;
-}
-
-int TokenCreate(const Flags& f) {
-  if (f.role != "submitter" && f.role != "curator") return Usage("--role must be submitter or curator");
-  int error = 0;
-  auto client = Client::Connect(f.connection, &error);
-  if (!client) return error;
-  v1::CreateTokenRequest request;
-  request.set_owner(f.owner);
-  request.set_role(f.role == "curator" ? v1::ROLE_CURATOR : v1::ROLE_SUBMITTER);
-  v1::CreateTokenResponse response;
-  auto status = client->scoring().CreateToken(client->Context().get(), request, &response);
-  if (!status.ok()) return ReportRpcError(status);
-  if (f.json) PrintJson(response);
-  else std::printf("%s\n", response.token().c_str());
   return kExitOk;
 }
 

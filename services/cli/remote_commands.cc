@@ -141,7 +141,25 @@ void BuildToken(CLI::App* token, const Builder& b) {
   CLI::App* token_create = token->add_subcommand("create", "issue a token (curator); printed once");
   token_create->add_option("--owner", f->owner, "who it is for")->required();
   token_create->add_option("--role", f->role, "submitter|curator")->capture_default_str();
-  b.On(token_create, TokenCreate, "print {\"token\", \"owner\", \"role\"}");
+  token_create->add_option("--label", f->label, "what the token is for, e.g. ci@gitlab");
+  token_create->add_flag("--additional", f->additional,
+                         "one more token for an existing owner (rotation: create, switch, "
+                         "revoke the old one)");
+  token_create->add_option("--ttl-seconds", f->ttl_seconds,
+                           "expire this long after creation (0: never)")
+      ->capture_default_str();
+  b.On(token_create, TokenCreate, "print {\"token\", \"owner\", \"role\", \"info\"}");
+  CLI::App* list = token->add_subcommand(
+      "list", "tokens in force (curator: everyone's; others: their own)");
+  list->add_option("--owner", f->owner, "only this owner's (curator)");
+  list->add_flag("--all", f->all, "revoked and expired tokens too");
+  b.PageSize(list);
+  b.On(list, TokenList, "print {\"tokens\": [...]}");
+  CLI::App* revoke = token->add_subcommand("revoke", "revoke a token (curator: any; others: own)");
+  revoke->add_option("name", f->name, "tokens/{id} or {id}")->required();
+  b.On(revoke, TokenRevoke, "print the revoked token as JSON");
+  CLI::App* whoami = token->add_subcommand("whoami", "the owner, role and token of this call");
+  b.On(whoami, TokenWhoami, "print {\"owner\", \"role\", \"token\"}");
 }
 
 struct TopCommand {

@@ -19,6 +19,9 @@ struct Flags {
   std::vector<std::string> metrics, trajectories, metadata;
   std::string gt, format = "auto", method, paper_url, code_url, name, owner, role = "submitter";
   std::string idempotency_key;  // submit; empty: a random one per invocation
+  std::string label;            // token create
+  int64_t ttl_seconds = 0;      // token create; 0: never expires
+  bool additional = false;      // token create: one more for an existing owner
   int quota = 0, failed_quota = 0, page_size = 0, retries = 3;
   std::optional<double> min_hidden_pose_share, min_hidden_duration_share;
   bool hidden = false, json = false, full = false, wait = false, baseline = false, all = false;
@@ -63,5 +66,8 @@ int SubmissionWatch(const Flags& f);
 int SubmissionList(const Flags& f);
 int LeaderboardShow(const Flags& f);
 int TokenCreate(const Flags& f);
+int TokenList(const Flags& f);
+int TokenRevoke(const Flags& f);
+int TokenWhoami(const Flags& f);
 
 }  // namespace gtbench::cli

@@ -7,7 +7,7 @@
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
 #include "common/trajectory/formats.h"
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 #include "services/fusion/fusion_csv.h"
 
 namespace gtbench::fusion {
@@ -48,7 +48,7 @@ std::string FormatCovarianceCsv(const FuseOutput& output) {
     StrAppend(&out, output.stamps_ns[i]);
     for (int k = 0; k < d * d; ++k) {
       out += ',';
-      internal::AppendDouble(output.covariances[i * d * d + k], &out);
+      text::AppendDouble(output.covariances[i * d * d + k], &out);
     }
     out += '\n';
   }

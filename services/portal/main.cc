@@ -22,6 +22,7 @@
 #include <grpcpp/health_check_service_interface.h>
 #include <spdlog/spdlog.h>
 
+#include "common/auth/auth_service.h"
 #include "common/auth/token.h"
 #include "common/storage/dir_lock.h"
 #include "common/storage/sql/notifier.h"
@@ -63,30 +64,33 @@ absl::Status WriteSecretTemp(const std::filesystem::path& tmp, const std::string
   return absl::OkStatus();
 }
 
-absl::StatusOr<gtbench::Principal> EnsureCurator(gtbench::ScoringStore& store,
+absl::StatusOr<gtbench::Principal> EnsureCurator(gtbench::AuthStore& auth,
                                                  const std::filesystem::path& data_dir) {
-  auto existing = store.FindPrincipalByName("curator");
+  auto existing = auth.FindPrincipalByName("curator");
   if (!existing.ok()) return existing.status();
   if (existing->has_value()) return **existing;
-  const std::string token = gtbench::GenerateToken();
+  gtbench::TokenRequest request;
+  request.owner = "curator";
+  request.role = gtbench::Role::kCurator;
+  request.label = "first start";
+  // The secret is on disk (as a temp file) before its row commits, so a
+  // failed write creates no curator nobody can act as; a crash after the
+  // commit leaves the token in the temp file.
+  const std::string secret = gtbench::GenerateToken();
   const auto path = data_dir / "curator.token";
   const auto tmp = data_dir / ("curator.token.tmp." + std::to_string(::getpid()));
-  if (auto status = WriteSecretTemp(tmp, token); !status.ok()) return status;
-  auto created = store.CreatePrincipal("curator", gtbench::Role::kCurator,
-                                       gtbench::HashToken(token), gtbench::NowNs());
+  if (auto status = WriteSecretTemp(tmp, secret); !status.ok()) return status;
+  auto issued = auth.IssueToken(request, gtbench::NowNs(), secret);
   std::error_code ec;
-  if (absl::IsAlreadyExists(created.status())) {
+  if (!issued.ok()) std::filesystem::remove(tmp, ec);
+  if (absl::IsAlreadyExists(issued.status())) {
     // Another replica's first start won the race: its token is the one.
-    std::filesystem::remove(tmp, ec);
-    auto winner = store.FindPrincipalByName("curator");
+    auto winner = auth.FindPrincipalByName("curator");
     if (!winner.ok()) return winner.status();
     if (!winner->has_value()) return absl::InternalError("curator vanished after a lost race");
     return **winner;
   }
-  if (!created.ok()) {
-    std::filesystem::remove(tmp, ec);
-    return created.status();
-  }
+  if (!issued.ok()) return issued.status();
   std::filesystem::rename(tmp, path, ec);
   if (ec) {
     return absl::FailedPreconditionError("the curator was created but its token could not be "
@@ -94,7 +98,7 @@ absl::StatusOr<gtbench::Principal> EnsureCurator(gtbench::ScoringStore& store,
                                          tmp.string());
   }
   spdlog::info("first start: curator token written to {} (mode 0600)", path.string());
-  return *created;
+  return issued->token.owner;
 }
 
 }  // namespace
@@ -212,7 +216,12 @@ int main(int argc, char** argv) {
     std::cerr << "gtbenchd: " << store.status().message() << "\n";
     return 1;
   }
-  auto curator = EnsureCurator(**store, data_dir);
+  auto auth_store = gtbench::AuthStore::Open((*store)->pool());
+  if (!auth_store.ok()) {
+    std::cerr << "gtbenchd: " << auth_store.status().message() << "\n";
+    return 1;
+  }
+  auto curator = EnsureCurator(**auth_store, data_dir);
   if (!curator.ok()) {
     std::cerr << "gtbenchd: " << curator.status().message() << "\n";
     return 1;
@@ -263,7 +272,10 @@ int main(int argc, char** argv) {
   service_options.default_failed_quota_per_24h = default_failed_quota;
   service_options.max_uploads_per_caller = uploads_per_caller;
   service_options.max_upload_bytes = max_upload_mib << 20;
-  gtbench::ScoringServiceImpl service(**store, pool, feed, service_options);
+  gtbench::Authenticator authenticator(**auth_store);
+  gtbench::AuthServiceImpl auth_service(**auth_store, authenticator);
+  gtbench::ScoringServiceImpl service(**store, pool, feed, **auth_store, authenticator,
+                                      service_options);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -273,7 +285,10 @@ int main(int argc, char** argv) {
   // would start silently and share the traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(transport.listen_address, *credentials, &bound_port);
+  builder.RegisterService(&auth_service);
   builder.RegisterService(&service);
+  // Every call is authenticated once, there, before its handler runs.
+  authenticator.InstallOn(builder);
   // Uploads arrive in chunks; 16 MiB leaves room for a generous chunk size.
   builder.SetMaxReceiveMessageSize(16 << 20);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();

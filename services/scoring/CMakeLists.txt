@@ -14,4 +14,4 @@ gtb_library(gtb_scoring_store
 # The gRPC adapter.
 gtb_library(gtb_scoring_grpc
   SOURCES scoring_proto.cc scoring_service.cc scoring_service_submissions.cc
-  DEPS gtb_scoring_store gtb_protos gtb_server_common gRPC::grpc++)
+  DEPS gtb_scoring_store gtb_auth_grpc gtb_protos gtb_server_common gRPC::grpc++)

@@ -8,42 +8,6 @@
 
 namespace gtbench {
 
-absl::StatusOr<MetricKind> ParseMetricKind(std::string_view name) {
-  if (name == "ape") return MetricKind::kApe;
-  if (name == "rpe") return MetricKind::kRpe;
-  if (name == "kitti") return MetricKind::kKitti;
-  return absl::InvalidArgumentError(
-      absl::StrFormat("unknown metric \"%s\" (expected ape|rpe|kitti)", name));
-}
-
-std::string_view MetricKindName(MetricKind kind) {
-  switch (kind) {
-    case MetricKind::kApe: return "ape";
-    case MetricKind::kRpe: return "rpe";
-    case MetricKind::kKitti: return "kitti";
-  }
-  return "unknown";
-}
-
-absl::StatusOr<AlignmentMode> ParseAlignmentMode(std::string_view name) {
-  if (name == "none") return AlignmentMode::kNone;
-  if (name == "se3") return AlignmentMode::kSe3;
-  if (name == "sim3") return AlignmentMode::kSim3;
-  if (name == "posyaw") return AlignmentMode::kPosYaw;
-  return absl::InvalidArgumentError(
-      absl::StrFormat("unknown alignment \"%s\" (expected none|se3|sim3|posyaw)", name));
-}
-
-std::string_view AlignmentModeName(AlignmentMode mode) {
-  switch (mode) {
-    case AlignmentMode::kNone: return "none";
-    case AlignmentMode::kSe3: return "se3";
-    case AlignmentMode::kSim3: return "sim3";
-    case AlignmentMode::kPosYaw: return "posyaw";
-  }
-  return "unknown";
-}
-
 absl::StatusOr<Evaluation> Evaluate(const Trajectory& ref, const Trajectory& est,
                                     const MetricSpec& spec) {
   // Associate, but copy only what must be copied: the reference when the

@@ -7,6 +7,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/geometry/sim3.h"
+#include "common/strings/vocabulary.h"
 #include "common/trajectory/align.h"
 #include "common/trajectory/associate.h"
 #include "services/scoring/kitti_odometry.h"
@@ -15,10 +16,17 @@
 namespace gtbench {
 
 enum class MetricKind { kApe, kRpe, kKitti };
-absl::StatusOr<MetricKind> ParseMetricKind(std::string_view name);  // "ape" | "rpe" | "kitti"
-std::string_view MetricKindName(MetricKind kind);
-absl::StatusOr<AlignmentMode> ParseAlignmentMode(std::string_view name);  // none|se3|sim3|posyaw
-std::string_view AlignmentModeName(AlignmentMode mode);
+inline constexpr Vocabulary<MetricKind, 3> kMetricKinds{
+    "metric", {{{MetricKind::kApe, "ape", 1}, {MetricKind::kRpe, "rpe", 2},
+                {MetricKind::kKitti, "kitti", 3}}}};
+inline absl::StatusOr<MetricKind> ParseMetricKind(std::string_view name) {
+  return kMetricKinds.Parse(name);
+}
+inline std::string_view MetricKindName(MetricKind kind) { return kMetricKinds.Name(kind); }
+inline absl::StatusOr<AlignmentMode> ParseAlignmentMode(std::string_view name) {
+  return kAlignmentModes.Parse(name);
+}
+inline std::string_view AlignmentModeName(AlignmentMode mode) { return kAlignmentModes.Name(mode); }
 
 struct MetricSpec {
   MetricKind metric = MetricKind::kApe;

@@ -108,52 +108,6 @@ ErrorSeries CollectPerPair(const PosePairs& pairs,
 
 }  // namespace
 
-absl::StatusOr<PoseRelation> ParsePoseRelation(std::string_view name) {
-  if (name == "trans") return PoseRelation::kTranslation;
-  if (name == "rot") return PoseRelation::kRotationPart;
-  if (name == "full") return PoseRelation::kFull;
-  if (name == "angle_deg") return PoseRelation::kAngleDeg;
-  if (name == "angle_rad") return PoseRelation::kAngleRad;
-  if (name == "point_distance") return PoseRelation::kPointDistance;
-  if (name == "point_distance_error_ratio") return PoseRelation::kPointDistanceErrorRatio;
-  return absl::InvalidArgumentError(absl::StrFormat(
-      "unknown pose relation \"%s\" (expected trans|rot|full|angle_deg|angle_rad|"
-      "point_distance|point_distance_error_ratio)",
-      name));
-}
-
-std::string_view PoseRelationName(PoseRelation relation) {
-  switch (relation) {
-    case PoseRelation::kTranslation: return "trans";
-    case PoseRelation::kRotationPart: return "rot";
-    case PoseRelation::kFull: return "full";
-    case PoseRelation::kAngleDeg: return "angle_deg";
-    case PoseRelation::kAngleRad: return "angle_rad";
-    case PoseRelation::kPointDistance: return "point_distance";
-    case PoseRelation::kPointDistanceErrorRatio: return "point_distance_error_ratio";
-  }
-  return "unknown";
-}
-
-absl::StatusOr<DeltaUnit> ParseDeltaUnit(std::string_view name) {
-  if (name == "frames") return DeltaUnit::kFrames;
-  if (name == "m") return DeltaUnit::kMeters;
-  if (name == "deg") return DeltaUnit::kDegrees;
-  if (name == "rad") return DeltaUnit::kRadians;
-  return absl::InvalidArgumentError(
-      absl::StrFormat("unknown delta unit \"%s\" (expected frames|m|deg|rad)", name));
-}
-
-std::string_view DeltaUnitName(DeltaUnit unit) {
-  switch (unit) {
-    case DeltaUnit::kFrames: return "frames";
-    case DeltaUnit::kMeters: return "m";
-    case DeltaUnit::kDegrees: return "deg";
-    case DeltaUnit::kRadians: return "rad";
-  }
-  return "unknown";
-}
-
 namespace {
 
 // APE per pose on the estimate as moved by T_ref_est (when `kAligned`), so

@@ -8,6 +8,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/geometry/sim3.h"
+#include "common/strings/vocabulary.h"
 #include "common/trajectory/trajectory.h"
 #include "services/scoring/error_stats.h"
 
@@ -24,13 +25,34 @@ enum class PoseRelation {
 };
 enum class DeltaUnit { kFrames, kMeters, kDegrees, kRadians };
 
-// "trans" | "rot" | "full" | "angle_deg" | "angle_rad" | "point_distance" |
-// "point_distance_error_ratio"
-absl::StatusOr<PoseRelation> ParsePoseRelation(std::string_view name);
-std::string_view PoseRelationName(PoseRelation relation);
-// "frames" | "m" | "deg" | "rad"
-absl::StatusOr<DeltaUnit> ParseDeltaUnit(std::string_view name);
-std::string_view DeltaUnitName(DeltaUnit unit);
+// evo's names; proto numbers: gtbench.v1.PoseRelation (UNSPECIFIED means
+// translation) and gtbench.v1.DeltaUnit (UNSPECIFIED means frames).
+inline constexpr Vocabulary<PoseRelation, 7> kPoseRelations{
+    "pose relation",
+    {{{PoseRelation::kTranslation, "trans", 1},
+      {PoseRelation::kRotationPart, "rot", 2},
+      {PoseRelation::kFull, "full", 3},
+      {PoseRelation::kAngleDeg, "angle_deg", 4},
+      {PoseRelation::kAngleRad, "angle_rad", 5},
+      {PoseRelation::kPointDistance, "point_distance", 6},
+      {PoseRelation::kPointDistanceErrorRatio, "point_distance_error_ratio", 7}}},
+    PoseRelation::kTranslation};
+inline constexpr Vocabulary<DeltaUnit, 4> kDeltaUnits{
+    "delta unit",
+    {{{DeltaUnit::kFrames, "frames", 1}, {DeltaUnit::kMeters, "m", 2},
+      {DeltaUnit::kDegrees, "deg", 3}, {DeltaUnit::kRadians, "rad", 4}}},
+    DeltaUnit::kFrames};
+
+inline absl::StatusOr<PoseRelation> ParsePoseRelation(std::string_view name) {
+  return kPoseRelations.Parse(name);
+}
+inline std::string_view PoseRelationName(PoseRelation relation) {
+  return kPoseRelations.Name(relation);
+}
+inline absl::StatusOr<DeltaUnit> ParseDeltaUnit(std::string_view name) {
+  return kDeltaUnits.Parse(name);
+}
+inline std::string_view DeltaUnitName(DeltaUnit unit) { return kDeltaUnits.Name(unit); }
 
 struct ErrorSeries {
   std::vector<double> errors;

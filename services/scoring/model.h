@@ -10,32 +10,40 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/auth/principal.h"
 #include "common/geometry/sim3.h"
+#include "common/strings/vocabulary.h"
 #include "services/scoring/error_stats.h"
 #include "services/scoring/evaluate.h"
 
 namespace gtbench {
-
-enum class Role { kSubmitter, kCurator };
-
-struct Principal {
-  int64_t id = 0;
-  std::string name;
-  Role role = Role::kSubmitter;
-};
-
-// An anonymous caller (nullopt) is no curator.
-inline bool IsCurator(const std::optional<Principal>& caller) {
-  return caller && caller->role == Role::kCurator;
-}
 
 // The number a metric contributes to a leaderboard column.
 enum class Statistic {
   kRmse, kMean, kMedian, kStd, kMin, kMax, kSse,
   kKittiTranslationPercent, kKittiRotationDegPer100m,
 };
-std::string_view StatisticName(Statistic statistic);
-absl::StatusOr<Statistic> ParseStatistic(std::string_view name);
+// Proto numbers: gtbench.v1.Statistic. Its UNSPECIFIED depends on the metric
+// (DefaultStatistic), so the vocabulary has no default of its own.
+inline constexpr Vocabulary<Statistic, 9> kStatistics{
+    "statistic",
+    {{{Statistic::kRmse, "rmse", 1},
+      {Statistic::kMean, "mean", 2},
+      {Statistic::kMedian, "median", 3},
+      {Statistic::kStd, "std", 4},
+      {Statistic::kMin, "min", 5},
+      {Statistic::kMax, "max", 6},
+      {Statistic::kSse, "sse", 7},
+      {Statistic::kKittiTranslationPercent, "kitti_translation_percent", 8},
+      {Statistic::kKittiRotationDegPer100m, "kitti_rotation_deg_per_100m", 9}}}};
+inline std::string_view StatisticName(Statistic statistic) { return kStatistics.Name(statistic); }
+inline absl::StatusOr<Statistic> ParseStatistic(std::string_view name) {
+  return kStatistics.Parse(name);
+}
+// What a column shows when the definition names no statistic.
+inline Statistic DefaultStatistic(MetricKind metric) {
+  return metric == MetricKind::kKitti ? Statistic::kKittiTranslationPercent : Statistic::kRmse;
+}
 
 struct MetricDefinition {
   std::string name;  // column id
@@ -48,6 +56,10 @@ struct MetricDefinition {
 absl::Status ValidateMetricDefinition(const MetricDefinition& definition);
 
 enum class RowPolicy { kBest, kLatest };
+// Proto numbers: gtbench.v1.RowPolicy (UNSPECIFIED means best).
+inline constexpr Vocabulary<RowPolicy, 2> kRowPolicies{
+    "row policy", {{{RowPolicy::kBest, "best", 1}, {RowPolicy::kLatest, "latest", 2}}},
+    RowPolicy::kBest};
 
 inline constexpr double kDefaultMinHiddenShare = 0.5;
 
@@ -81,7 +93,16 @@ struct Sequence {
 };
 
 enum class SubmissionState { kQueued, kRunning, kSucceeded, kFailed };
-std::string_view SubmissionStateName(SubmissionState state);
+// Proto numbers: gtbench.v1.SubmissionState.
+inline constexpr Vocabulary<SubmissionState, 4> kSubmissionStates{
+    "submission state",
+    {{{SubmissionState::kQueued, "queued", 1},
+      {SubmissionState::kRunning, "running", 2},
+      {SubmissionState::kSucceeded, "succeeded", 3},
+      {SubmissionState::kFailed, "failed", 4}}}};
+inline std::string_view SubmissionStateName(SubmissionState state) {
+  return kSubmissionStates.Name(state);
+}
 
 struct Score {
   std::string sequence_id;
@@ -127,7 +148,6 @@ struct Submission {
 absl::Status ValidateBenchmarkId(std::string_view id);
 absl::Status ValidateSequenceId(std::string_view id);
 absl::Status ValidateMetricName(std::string_view name);
-absl::Status ValidatePrincipalName(std::string_view name);
 absl::Status ValidateIdempotencyKey(std::string_view key);
 
 // Bounds on what users write, so no field can make a reply exceed what a

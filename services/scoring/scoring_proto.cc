@@ -22,13 +22,7 @@ absl::Status Prefixed(const std::string& field, const absl::Status& status) {
 }  // namespace
 
 absl::StatusOr<TrajectoryFormat> FormatFromProto(v1::TrajectoryFormat format) {
-  switch (format) {
-    case v1::TRAJECTORY_FORMAT_UNSPECIFIED: return TrajectoryFormat::kAuto;
-    case v1::TRAJECTORY_FORMAT_TUM: return TrajectoryFormat::kTum;
-    case v1::TRAJECTORY_FORMAT_KITTI: return TrajectoryFormat::kKitti;
-    case v1::TRAJECTORY_FORMAT_EUROC: return TrajectoryFormat::kEuroc;
-    default: return absl::InvalidArgumentError("format: unknown trajectory format");
-  }
+  return kTrajectoryFormats.FromProto(format, "format");
 }
 
 absl::StatusOr<MetricDefinition> MetricFromProto(const v1::MetricDefinition& p,
@@ -36,57 +30,24 @@ absl::StatusOr<MetricDefinition> MetricFromProto(const v1::MetricDefinition& p,
   MetricDefinition m;
   m.name = p.name();
   MetricSpec& s = m.spec;
-  switch (p.metric()) {
-    case v1::METRIC_APE: s.metric = MetricKind::kApe; break;
-    case v1::METRIC_RPE: s.metric = MetricKind::kRpe; break;
-    case v1::METRIC_KITTI: s.metric = MetricKind::kKitti; break;
-    default: return FieldError(field + ".metric", "must be APE, RPE or KITTI");
-  }
-  switch (p.relation()) {
-    case v1::POSE_RELATION_UNSPECIFIED:
-    case v1::POSE_RELATION_TRANSLATION: s.relation = PoseRelation::kTranslation; break;
-    case v1::POSE_RELATION_ROTATION_PART: s.relation = PoseRelation::kRotationPart; break;
-    case v1::POSE_RELATION_FULL: s.relation = PoseRelation::kFull; break;
-    case v1::POSE_RELATION_ANGLE_DEG: s.relation = PoseRelation::kAngleDeg; break;
-    case v1::POSE_RELATION_ANGLE_RAD: s.relation = PoseRelation::kAngleRad; break;
-    case v1::POSE_RELATION_POINT_DISTANCE: s.relation = PoseRelation::kPointDistance; break;
-    case v1::POSE_RELATION_POINT_DISTANCE_ERROR_RATIO:
-      s.relation = PoseRelation::kPointDistanceErrorRatio;
-      break;
-    default: return FieldError(field + ".relation", "unknown pose relation");
-  }
-  switch (p.alignment()) {
-    case v1::ALIGNMENT_UNSPECIFIED:
-    case v1::ALIGNMENT_NONE: s.alignment.mode = AlignmentMode::kNone; break;
-    case v1::ALIGNMENT_SE3: s.alignment.mode = AlignmentMode::kSe3; break;
-    case v1::ALIGNMENT_SIM3: s.alignment.mode = AlignmentMode::kSim3; break;
-    case v1::ALIGNMENT_POSYAW: s.alignment.mode = AlignmentMode::kPosYaw; break;
-    default: return FieldError(field + ".alignment", "unknown alignment");
-  }
+  GTB_ASSIGN_OR_RETURN(s.metric, kMetricKinds.FromProto(p.metric(), field + ".metric"));
+  GTB_ASSIGN_OR_RETURN(s.relation, kPoseRelations.FromProto(p.relation(), field + ".relation"));
+  GTB_ASSIGN_OR_RETURN(s.alignment.mode,
+                       kAlignmentModes.FromProto(p.alignment(), field + ".alignment"));
   if (p.n_to_align() < 0) return FieldError(field + ".n_to_align", "must not be negative");
   s.alignment.n_to_align = p.n_to_align() == 0 ? -1 : p.n_to_align();
   s.alignment.align_origin = p.align_origin();
   s.rpe.delta = p.delta() == 0 ? 1.0 : p.delta();
-  switch (p.delta_unit()) {
-    case v1::DELTA_UNIT_UNSPECIFIED:
-    case v1::DELTA_UNIT_FRAMES: s.rpe.delta_unit = DeltaUnit::kFrames; break;
-    case v1::DELTA_UNIT_METERS: s.rpe.delta_unit = DeltaUnit::kMeters; break;
-    case v1::DELTA_UNIT_DEGREES: s.rpe.delta_unit = DeltaUnit::kDegrees; break;
-    case v1::DELTA_UNIT_RADIANS: s.rpe.delta_unit = DeltaUnit::kRadians; break;
-    default: return FieldError(field + ".delta_unit", "unknown unit");
-  }
+  GTB_ASSIGN_OR_RETURN(s.rpe.delta_unit,
+                       kDeltaUnits.FromProto(p.delta_unit(), field + ".delta_unit"));
   s.rpe.all_pairs = p.all_pairs();
   if (p.t_max_diff_s() < 0) return FieldError(field + ".t_max_diff_s", "must not be negative");
   s.association.t_max_diff_s = p.t_max_diff_s() == 0 ? 0.01 : p.t_max_diff_s();
   s.association.t_offset_s = p.t_offset_s();
   if (p.statistic() == v1::STATISTIC_UNSPECIFIED) {
-    m.statistic = s.metric == MetricKind::kKitti ? Statistic::kKittiTranslationPercent
-                                                 : Statistic::kRmse;
-  } else if (p.statistic() >= v1::STATISTIC_RMSE &&
-             p.statistic() <= v1::STATISTIC_KITTI_ROTATION_DEG_PER_100M) {
-    m.statistic = static_cast<Statistic>(p.statistic() - v1::STATISTIC_RMSE);
+    m.statistic = DefaultStatistic(s.metric);
   } else {
-    return FieldError(field + ".statistic", "unknown statistic");
+    GTB_ASSIGN_OR_RETURN(m.statistic, kStatistics.FromProto(p.statistic(), field + ".statistic"));
   }
   m.higher_is_better = p.direction() == v1::DIRECTION_HIGHER_IS_BETTER;
   if (auto status = ValidateMetricDefinition(m); !status.ok()) return Prefixed(field, status);
@@ -97,19 +58,17 @@ v1::MetricDefinition MetricToProto(const MetricDefinition& m) {
   v1::MetricDefinition p;
   const MetricSpec& s = m.spec;
   p.set_name(m.name);
-  p.set_metric(s.metric == MetricKind::kApe   ? v1::METRIC_APE
-               : s.metric == MetricKind::kRpe ? v1::METRIC_RPE
-                                              : v1::METRIC_KITTI);
-  p.set_relation(static_cast<v1::PoseRelation>(static_cast<int>(s.relation) + 1));
-  p.set_alignment(static_cast<v1::Alignment>(static_cast<int>(s.alignment.mode) + 1));
+  p.set_metric(static_cast<v1::Metric>(kMetricKinds.ToProto(s.metric)));
+  p.set_relation(static_cast<v1::PoseRelation>(kPoseRelations.ToProto(s.relation)));
+  p.set_alignment(static_cast<v1::Alignment>(kAlignmentModes.ToProto(s.alignment.mode)));
   p.set_n_to_align(s.alignment.n_to_align < 0 ? 0 : s.alignment.n_to_align);
   p.set_align_origin(s.alignment.align_origin);
   p.set_delta(s.rpe.delta);
-  p.set_delta_unit(static_cast<v1::DeltaUnit>(static_cast<int>(s.rpe.delta_unit) + 1));
+  p.set_delta_unit(static_cast<v1::DeltaUnit>(kDeltaUnits.ToProto(s.rpe.delta_unit)));
   p.set_all_pairs(s.rpe.all_pairs);
   p.set_t_max_diff_s(s.association.t_max_diff_s);
   p.set_t_offset_s(s.association.t_offset_s);
-  p.set_statistic(static_cast<v1::Statistic>(static_cast<int>(m.statistic) + v1::STATISTIC_RMSE));
+  p.set_statistic(static_cast<v1::Statistic>(kStatistics.ToProto(m.statistic)));
   p.set_direction(m.higher_is_better ? v1::DIRECTION_HIGHER_IS_BETTER
                                      : v1::DIRECTION_LOWER_IS_BETTER);
   return p;
@@ -135,7 +94,8 @@ absl::StatusOr<Benchmark> BenchmarkFromProto(const std::string& id, const v1::Be
     return FieldError("benchmark.primary_metric",
                       StrCat("\"", b.primary_metric, "\" is not one of the metrics"));
   }
-  b.row_policy = p.row_policy() == v1::ROW_POLICY_LATEST ? RowPolicy::kLatest : RowPolicy::kBest;
+  GTB_ASSIGN_OR_RETURN(b.row_policy,
+                       kRowPolicies.FromProto(p.row_policy(), "benchmark.row_policy"));
   b.open = true;
   if (p.submission_quota_per_24h() < 0) {
     return FieldError("benchmark.submission_quota_per_24h", "must not be negative");
@@ -155,8 +115,7 @@ v1::Benchmark BenchmarkToProto(const Benchmark& b) {
   p.set_description(b.description);
   for (const auto& m : b.metrics) *p.add_metrics() = MetricToProto(m);
   p.set_primary_metric(b.primary_metric);
-  p.set_row_policy(b.row_policy == RowPolicy::kLatest ? v1::ROW_POLICY_LATEST
-                                                      : v1::ROW_POLICY_BEST);
+  p.set_row_policy(static_cast<v1::RowPolicy>(kRowPolicies.ToProto(b.row_policy)));
   p.set_open(b.open);
   p.set_submission_quota_per_24h(b.quota_per_24h);
   p.set_create_time_ns(b.create_time_ns);
@@ -228,13 +187,11 @@ v1::Leaderboard LeaderboardToProto(const Benchmark& benchmark,
                                    const Leaderboard& board) {
   v1::Leaderboard p;
   p.set_benchmark(BenchmarkName(benchmark.id));
-  p.set_row_policy(benchmark.row_policy == RowPolicy::kLatest ? v1::ROW_POLICY_LATEST
-                                                              : v1::ROW_POLICY_BEST);
+  p.set_row_policy(static_cast<v1::RowPolicy>(kRowPolicies.ToProto(benchmark.row_policy)));
   for (const auto& column : board.columns) {
     auto* c = p.add_columns();
     c->set_metric(column.metric);
-    c->set_statistic(
-        static_cast<v1::Statistic>(static_cast<int>(column.statistic) + v1::STATISTIC_RMSE));
+    c->set_statistic(static_cast<v1::Statistic>(kStatistics.ToProto(column.statistic)));
     c->set_direction(column.higher_is_better ? v1::DIRECTION_HIGHER_IS_BETTER
                                              : v1::DIRECTION_LOWER_IS_BETTER);
     c->set_primary(column.primary);

@@ -1,5 +1,5 @@
 // The benchmark, sequence, leaderboard and token RPCs of ScoringServiceImpl,
-// and caller authentication (the submission RPCs are in
+// and the caller's identity as the interceptor found it (the submission RPCs are in
 // scoring_service_submissions.cc).
 #include "services/scoring/scoring_service.h"
 
@@ -7,7 +7,7 @@
 
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
-#include "common/auth/token.h"
+#include "common/auth/auth_service.h"
 #include "common/server/grpc_status.h"
 #include "common/status/status_macros.h"
 #include "common/time/clock.h"
@@ -19,11 +19,7 @@
 namespace gtbench {
 namespace {
 
-using scoring_service_internal::MakeToken;
-using scoring_service_internal::PageSize;
 using scoring_service_internal::ReadTrajectoryUpload;
-using scoring_service_internal::ReadToken;
-using scoring_service_internal::ReadIntToken;
 
 // Ground truth is parsed strictly unless the upload asks to keep repeated
 // stamps (the official TUM fr2/desk file has one).
@@ -60,38 +56,27 @@ void AddChunks(const Trajectory& t, grpc::ServerWriter<v1::TrajectoryChunk>* wri
 
 }  // namespace
 
-absl::StatusOr<std::optional<Principal>> ScoringServiceImpl::MaybeAuthenticate(
-    const grpc::ServerContext* context) {
-  const auto& metadata = context->client_metadata();
-  auto it = metadata.find("authorization");
-  if (it == metadata.end()) return std::optional<Principal>();
-  GTB_ASSIGN_OR_RETURN(std::string token,
-                       ExtractBearerToken(std::string_view(it->second.data(), it->second.size())));
-  GTB_ASSIGN_OR_RETURN(auto principal, store_.FindPrincipalByTokenHash(HashToken(token)));
-  if (!principal) return absl::UnauthenticatedError("unknown token");
-  return principal;
+absl::StatusOr<std::optional<Principal>> ScoringServiceImpl::AnyCaller(
+    const grpc::ServerContext* context) const {
+  GTB_ASSIGN_OR_RETURN(std::optional<Authenticated> caller, auth_.Anyone(context));
+  if (!caller) return std::optional<Principal>();
+  return std::optional<Principal>(std::move(caller->principal));
 }
 
-absl::StatusOr<Principal> ScoringServiceImpl::Authenticate(const grpc::ServerContext* context) {
-  GTB_ASSIGN_OR_RETURN(auto principal, MaybeAuthenticate(context));
-  if (!principal) {
-    return absl::UnauthenticatedError("this call needs `authorization: Bearer <token>` metadata");
-  }
-  return *principal;
+absl::StatusOr<Principal> ScoringServiceImpl::Caller(const grpc::ServerContext* context) const {
+  GTB_ASSIGN_OR_RETURN(Authenticated caller, auth_.Caller(context));
+  return std::move(caller.principal);
 }
 
-absl::StatusOr<Principal> ScoringServiceImpl::RequireCurator(const grpc::ServerContext* context) {
-  GTB_ASSIGN_OR_RETURN(Principal principal, Authenticate(context));
-  if (principal.role != Role::kCurator) {
-    return absl::PermissionDeniedError(StrCat(principal.name, " is not a curator"));
-  }
-  return principal;
+absl::StatusOr<Principal> ScoringServiceImpl::Curator(const grpc::ServerContext* context) const {
+  GTB_ASSIGN_OR_RETURN(Authenticated caller, auth_.Curator(context));
+  return std::move(caller.principal);
 }
 
 grpc::Status ScoringServiceImpl::CreateBenchmark(grpc::ServerContext* context,
                                                  const v1::CreateBenchmarkRequest* request,
                                                  v1::Benchmark* response) {
-  GTB_GRPC_RETURN_IF_ERROR(RequireCurator(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(Curator(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(Benchmark benchmark,
                             BenchmarkFromProto(request->benchmark_id(), request->benchmark()));
   benchmark.create_time_ns = NowNs();
@@ -103,7 +88,7 @@ grpc::Status ScoringServiceImpl::CreateBenchmark(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::GetBenchmark(grpc::ServerContext* context,
                                               const v1::GetBenchmarkRequest* request,
                                               v1::Benchmark* response) {
-  GTB_GRPC_RETURN_IF_ERROR(MaybeAuthenticate(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(AnyCaller(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(std::string id, ParseBenchmarkName(request->name(), "name"));
   GTB_GRPC_ASSIGN_OR_RETURN(Benchmark benchmark, store_.GetBenchmark(id));
   *response = BenchmarkToProto(benchmark);
@@ -113,21 +98,21 @@ grpc::Status ScoringServiceImpl::GetBenchmark(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::ListBenchmarks(grpc::ServerContext* context,
                                                 const v1::ListBenchmarksRequest* request,
                                                 v1::ListBenchmarksResponse* response) {
-  GTB_GRPC_RETURN_IF_ERROR(MaybeAuthenticate(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(AnyCaller(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(int page_size, PageSize(request->page_size()));
-  GTB_GRPC_ASSIGN_OR_RETURN(std::string after, ReadToken("b", request->page_token()));
+  GTB_GRPC_ASSIGN_OR_RETURN(std::string after, ReadPageToken("b", request->page_token()));
   GTB_GRPC_ASSIGN_OR_RETURN(auto benchmarks, store_.ListBenchmarks(after, page_size + 1));
   const bool more = static_cast<int>(benchmarks.size()) > page_size;
   if (more) benchmarks.resize(page_size);
   for (const auto& b : benchmarks) *response->add_benchmarks() = BenchmarkToProto(b);
-  if (more) response->set_next_page_token(MakeToken("b", benchmarks.back().id));
+  if (more) response->set_next_page_token(MakePageToken("b", benchmarks.back().id));
   return grpc::Status::OK;
 }
 
 grpc::Status ScoringServiceImpl::UpdateBenchmark(grpc::ServerContext* context,
                                                  const v1::UpdateBenchmarkRequest* request,
                                                  v1::Benchmark* response) {
-  GTB_GRPC_RETURN_IF_ERROR(RequireCurator(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(Curator(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(std::string id,
                             ParseBenchmarkName(request->benchmark().name(), "benchmark.name"));
   GTB_GRPC_ASSIGN_OR_RETURN(Benchmark benchmark, store_.GetBenchmark(id));
@@ -169,7 +154,7 @@ grpc::Status ScoringServiceImpl::UpdateBenchmark(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::CreateSequence(
     grpc::ServerContext* context, grpc::ServerReader<v1::CreateSequenceRequest>* reader,
     v1::Sequence* response) {
-  GTB_GRPC_RETURN_IF_ERROR(RequireCurator(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(Curator(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(
       auto upload,
       ReadTrajectoryUpload(context, reader, options_.max_upload_bytes,
@@ -197,12 +182,12 @@ grpc::Status ScoringServiceImpl::CreateSequence(
 grpc::Status ScoringServiceImpl::ListSequences(grpc::ServerContext* context,
                                                const v1::ListSequencesRequest* request,
                                                v1::ListSequencesResponse* response) {
-  GTB_GRPC_ASSIGN_OR_RETURN(auto caller, MaybeAuthenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(auto caller, AnyCaller(context));
   const bool curator = IsCurator(caller);
   GTB_GRPC_ASSIGN_OR_RETURN(std::string benchmark_id, ParseBenchmarkName(request->parent(), "parent"));
   GTB_GRPC_RETURN_IF_ERROR(store_.GetBenchmark(benchmark_id).status());
   GTB_GRPC_ASSIGN_OR_RETURN(int page_size, PageSize(request->page_size()));
-  GTB_GRPC_ASSIGN_OR_RETURN(std::string after, ReadToken("s", request->page_token()));
+  GTB_GRPC_ASSIGN_OR_RETURN(std::string after, ReadPageToken("s", request->page_token()));
   GTB_GRPC_ASSIGN_OR_RETURN(auto sequences,
                             store_.ListSequences(benchmark_id, after, page_size + 1));
   const bool more = static_cast<int>(sequences.size()) > page_size;
@@ -213,14 +198,14 @@ grpc::Status ScoringServiceImpl::ListSequences(grpc::ServerContext* context,
     // A hash would let anyone confirm a guess of hidden ground truth.
     if (s.hidden && !curator) out->clear_ground_truth_sha256();
   }
-  if (more) response->set_next_page_token(MakeToken("s", sequences.back().id));
+  if (more) response->set_next_page_token(MakePageToken("s", sequences.back().id));
   return grpc::Status::OK;
 }
 
 grpc::Status ScoringServiceImpl::ReplaceGroundTruth(
     grpc::ServerContext* context, grpc::ServerReader<v1::ReplaceGroundTruthRequest>* reader,
     v1::Sequence* response) {
-  GTB_GRPC_RETURN_IF_ERROR(RequireCurator(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(Curator(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(
       auto upload,
       ReadTrajectoryUpload(context, reader, options_.max_upload_bytes,
@@ -239,7 +224,7 @@ grpc::Status ScoringServiceImpl::ReplaceGroundTruth(
 grpc::Status ScoringServiceImpl::GetGroundTruth(grpc::ServerContext* context,
                                                 const v1::GetGroundTruthRequest* request,
                                                 grpc::ServerWriter<v1::TrajectoryChunk>* writer) {
-  GTB_GRPC_ASSIGN_OR_RETURN(auto caller, MaybeAuthenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(auto caller, AnyCaller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(auto ids, ParseSequenceName(request->sequence(), "sequence"));
   GTB_GRPC_ASSIGN_OR_RETURN(Sequence sequence, store_.GetSequence(ids.first, ids.second));
   if (sequence.hidden && !IsCurator(caller)) {
@@ -281,11 +266,11 @@ absl::StatusOr<std::shared_ptr<const RankedBoard>> ScoringServiceImpl::CurrentBo
 grpc::Status ScoringServiceImpl::GetLeaderboard(grpc::ServerContext* context,
                                                 const v1::GetLeaderboardRequest* request,
                                                 v1::Leaderboard* response) {
-  GTB_GRPC_RETURN_IF_ERROR(MaybeAuthenticate(context).status());
+  GTB_GRPC_RETURN_IF_ERROR(AnyCaller(context).status());
   GTB_GRPC_ASSIGN_OR_RETURN(std::string benchmark_id,
                             ParseBenchmarkName(request->benchmark(), "benchmark"));
   GTB_GRPC_ASSIGN_OR_RETURN(int page_size, PageSize(request->page_size()));
-  GTB_GRPC_ASSIGN_OR_RETURN(int64_t offset, ReadIntToken("l", request->page_token()));
+  GTB_GRPC_ASSIGN_OR_RETURN(int64_t offset, ReadIntPageToken("l", request->page_token()));
   GTB_GRPC_ASSIGN_OR_RETURN(auto ranked, CurrentBoard(benchmark_id));
   const int total = static_cast<int>(ranked->board.rows.size());
   if (offset > total) {
@@ -298,7 +283,7 @@ grpc::Status ScoringServiceImpl::GetLeaderboard(grpc::ServerContext* context,
   *response = LeaderboardToProto(ranked->benchmark, ranked->sequences, page);
   response->set_total_rows(total);
   if (offset + page_size < total) {
-    response->set_next_page_token(MakeToken("l", StrCat(offset + page_size)));
+    response->set_next_page_token(MakePageToken("l", StrCat(offset + page_size)));
   }
   return grpc::Status::OK;
 }
@@ -306,21 +291,7 @@ grpc::Status ScoringServiceImpl::GetLeaderboard(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::CreateToken(grpc::ServerContext* context,
                                              const v1::CreateTokenRequest* request,
                                              v1::CreateTokenResponse* response) {
-  GTB_GRPC_RETURN_IF_ERROR(RequireCurator(context).status());
-  if (auto status = ValidatePrincipalName(request->owner()); !status.ok()) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, StrCat("owner: ", status.message()));
-  }
-  if (request->role() != v1::ROLE_SUBMITTER && request->role() != v1::ROLE_CURATOR) {
-    return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "role: SUBMITTER or CURATOR");
-  }
-  const Role role = request->role() == v1::ROLE_CURATOR ? Role::kCurator : Role::kSubmitter;
-  const std::string token = GenerateToken();
-  GTB_GRPC_RETURN_IF_ERROR(
-      store_.CreatePrincipal(request->owner(), role, HashToken(token), NowNs()).status());
-  response->set_token(token);
-  response->set_owner(request->owner());
-  response->set_role(request->role());
-  return grpc::Status::OK;
+  return CreateTokenCall(auth_store_, auth_, context, *request, response);
 }
 
 }  // namespace gtbench

@@ -1,5 +1,6 @@
-// gRPC adapter of the scoring service: authenticates the caller, converts
-// messages to domain values, calls the store and the scorer, maps errors.
+// gRPC adapter of the scoring service: converts messages to domain values,
+// asks the authenticated caller's role, calls the store and the scorer, maps
+// errors.
 #pragma once
 
 #include <map>
@@ -9,6 +10,8 @@
 #include <atomic>
 #include <cstdint>
 
+#include "common/auth/auth_store.h"
+#include "common/auth/authenticator.h"
 #include "gtbench/v1/scoring.grpc.pb.h"
 #include "services/scoring/caller_slots.h"
 #include "services/scoring/change_feed.h"
@@ -36,9 +39,13 @@ struct RankedBoard {
 
 class ScoringServiceImpl final : public v1::ScoringService::Service {
  public:
+  // Calls are authenticated by `auth`'s interceptor, which the server must
+  // install; `auth_store` serves the older CreateToken.
   ScoringServiceImpl(ScoringStore& store, WorkerPool& workers, ChangeFeed& feed,
+                     AuthStore& auth_store, const Authenticator& auth,
                      ScoringServiceOptions options)
-      : store_(store), workers_(workers), feed_(feed), options_(options),
+      : store_(store), workers_(workers), feed_(feed), auth_store_(auth_store), auth_(auth),
+        options_(options),
         upload_slots_(options.max_uploads_per_caller),
         watch_slots_(options.max_watches_per_caller) {}
 
@@ -80,9 +87,10 @@ class ScoringServiceImpl final : public v1::ScoringService::Service {
                            v1::CreateTokenResponse*) override;
 
  private:
-  absl::StatusOr<Principal> Authenticate(const grpc::ServerContext* context);
-  absl::StatusOr<std::optional<Principal>> MaybeAuthenticate(const grpc::ServerContext* context);
-  absl::StatusOr<Principal> RequireCurator(const grpc::ServerContext* context);
+  // The identity the interceptor established for the call.
+  absl::StatusOr<std::optional<Principal>> AnyCaller(const grpc::ServerContext* context) const;
+  absl::StatusOr<Principal> Caller(const grpc::ServerContext* context) const;
+  absl::StatusOr<Principal> Curator(const grpc::ServerContext* context) const;
   absl::Status FillSubmission(const Submission& submission, const std::optional<Principal>& caller,
                               v1::SubmissionView view, v1::Submission* out);
 
@@ -100,6 +108,8 @@ class ScoringServiceImpl final : public v1::ScoringService::Service {
   ScoringStore& store_;
   WorkerPool& workers_;
   ChangeFeed& feed_;
+  AuthStore& auth_store_;
+  const Authenticator& auth_;
   ScoringServiceOptions options_;
   CallerSlots upload_slots_;
   CallerSlots watch_slots_;

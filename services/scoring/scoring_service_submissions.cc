@@ -21,22 +21,13 @@ namespace gtbench {
 namespace {
 
 using scoring_service_internal::CheckStreamEnded;
-using scoring_service_internal::MakeToken;
-using scoring_service_internal::PageSize;
-using scoring_service_internal::ReadIntToken;
 
 bool IsTerminal(SubmissionState state) {
   return state == SubmissionState::kSucceeded || state == SubmissionState::kFailed;
 }
 
 v1::SubmissionState StateToProto(SubmissionState state) {
-  switch (state) {
-    case SubmissionState::kQueued: return v1::SUBMISSION_STATE_QUEUED;
-    case SubmissionState::kRunning: return v1::SUBMISSION_STATE_RUNNING;
-    case SubmissionState::kSucceeded: return v1::SUBMISSION_STATE_SUCCEEDED;
-    case SubmissionState::kFailed: return v1::SUBMISSION_STATE_FAILED;
-  }
-  return v1::SUBMISSION_STATE_UNSPECIFIED;
+  return static_cast<v1::SubmissionState>(kSubmissionStates.ToProto(state));
 }
 
 }  // namespace
@@ -44,7 +35,7 @@ v1::SubmissionState StateToProto(SubmissionState state) {
 grpc::Status ScoringServiceImpl::CreateSubmission(
     grpc::ServerContext* context, grpc::ServerReader<v1::CreateSubmissionRequest>* reader,
     v1::CreateSubmissionResponse* response) {
-  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Authenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Caller(context));
   v1::CreateSubmissionRequest message;
   if (!reader->Read(&message) || !message.has_header()) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "header: the first message must carry it");
@@ -288,7 +279,7 @@ constexpr size_t kErrorsPerChunk = 65536;
 grpc::Status ScoringServiceImpl::GetErrorSeries(grpc::ServerContext* context,
                                                 const v1::GetErrorSeriesRequest* request,
                                                 grpc::ServerWriter<v1::ErrorSeriesChunk>* writer) {
-  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Authenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Caller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(int64_t id, ParseSubmissionName(request->submission(), "submission"));
   GTB_GRPC_ASSIGN_OR_RETURN(auto ids, ParseSequenceName(request->sequence(), "sequence"));
   GTB_GRPC_ASSIGN_OR_RETURN(Submission submission, store_.GetSubmission(id));
@@ -335,7 +326,7 @@ grpc::Status ScoringServiceImpl::GetErrorSeries(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::GetSubmission(grpc::ServerContext* context,
                                                const v1::GetSubmissionRequest* request,
                                                v1::Submission* response) {
-  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Authenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Caller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(int64_t id, ParseSubmissionName(request->name(), "name"));
   GTB_GRPC_ASSIGN_OR_RETURN(Submission submission, store_.GetSubmission(id));
   GTB_GRPC_RETURN_IF_ERROR(FillSubmission(submission, caller, request->view(), response));
@@ -345,12 +336,12 @@ grpc::Status ScoringServiceImpl::GetSubmission(grpc::ServerContext* context,
 grpc::Status ScoringServiceImpl::ListSubmissions(grpc::ServerContext* context,
                                                  const v1::ListSubmissionsRequest* request,
                                                  v1::ListSubmissionsResponse* response) {
-  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Authenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Caller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(std::string benchmark_id,
                             ParseBenchmarkName(request->benchmark(), "benchmark"));
   GTB_GRPC_RETURN_IF_ERROR(store_.GetBenchmark(benchmark_id).status());
   GTB_GRPC_ASSIGN_OR_RETURN(int page_size, PageSize(request->page_size()));
-  GTB_GRPC_ASSIGN_OR_RETURN(int64_t after, ReadIntToken("m", request->page_token()));
+  GTB_GRPC_ASSIGN_OR_RETURN(int64_t after, ReadIntPageToken("m", request->page_token()));
   GTB_GRPC_ASSIGN_OR_RETURN(auto submissions,
                             store_.ListSubmissions(benchmark_id, std::nullopt, after, page_size + 1));
   bool more = static_cast<int>(submissions.size()) > page_size;
@@ -367,14 +358,14 @@ grpc::Status ScoringServiceImpl::ListSubmissions(grpc::ServerContext* context,
         FillSubmission(s, caller, v1::SUBMISSION_VIEW_BASIC, response->add_submissions()));
     last_id = s.id;
   }
-  if (more) response->set_next_page_token(MakeToken("m", StrCat(last_id)));
+  if (more) response->set_next_page_token(MakePageToken("m", StrCat(last_id)));
   return grpc::Status::OK;
 }
 
 grpc::Status ScoringServiceImpl::WatchSubmission(grpc::ServerContext* context,
                                                  const v1::GetSubmissionRequest* request,
                                                  grpc::ServerWriter<v1::Submission>* writer) {
-  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Authenticate(context));
+  GTB_GRPC_ASSIGN_OR_RETURN(Principal caller, Caller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(int64_t id, ParseSubmissionName(request->name(), "name"));
   GTB_GRPC_ASSIGN_OR_RETURN(CallerSlots::Slot slot, TakeSlot(watch_slots_, caller, "watches"));
   std::optional<SubmissionState> sent;  // the state last written

@@ -1,5 +1,5 @@
-// Helpers the scoring service's two adapter files share: page sizes and
-// tokens, bounded reads of upload streams.
+// Helpers the scoring service's two adapter files share: bounded reads of
+// upload streams.
 #pragma once
 
 #include <charconv>
@@ -14,41 +14,12 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "common/status/status_macros.h"
+#include "common/server/pagination.h"
 #include "common/server/uploaded_file.h"
 #include "common/trajectory/stream_parser.h"
 #include "common/strings/str_cat.h"
 
 namespace gtbench::scoring_service_internal {
-
-inline constexpr int kDefaultPageSize = 50;
-inline constexpr int kMaxPageSize = 1000;
-
-inline absl::StatusOr<int> PageSize(int requested) {
-  if (requested < 0) return absl::InvalidArgumentError("page_size: must not be negative");
-  return requested == 0 ? kDefaultPageSize : std::min(requested, kMaxPageSize);
-}
-
-// Page tokens are the last key of the previous page, prefixed so a token of
-// one list cannot be replayed on another by accident.
-inline std::string MakeToken(std::string_view kind, std::string_view key) {
-  return StrCat(kind, ":", key);
-}
-inline absl::StatusOr<std::string> ReadToken(std::string_view kind, const std::string& token) {
-  if (token.empty()) return std::string();
-  const std::string prefix = StrCat(kind, ":");
-  if (token.rfind(prefix, 0) != 0) return absl::InvalidArgumentError("page_token: not valid here");
-  return token.substr(prefix.size());
-}
-inline absl::StatusOr<int64_t> ReadIntToken(std::string_view kind, const std::string& token) {
-  GTB_ASSIGN_OR_RETURN(std::string key, ReadToken(kind, token));
-  if (key.empty()) return 0;
-  int64_t value = 0;
-  auto [ptr, ec] = std::from_chars(key.data(), key.data() + key.size(), value);
-  if (ec != std::errc() || ptr != key.data() + key.size() || value < 0) {
-    return absl::InvalidArgumentError("page_token: not valid here");
-  }
-  return value;
-}
 
 // A client that cancels (or dies) ends the stream as a normal end would look
 // to the reader; only the context tells them apart.

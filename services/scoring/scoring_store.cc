@@ -16,9 +16,6 @@
 namespace gtbench {
 namespace {
 
-std::string_view RoleName(Role role) { return role == Role::kCurator ? "curator" : "submitter"; }
-std::string_view RowPolicyName(RowPolicy p) { return p == RowPolicy::kLatest ? "latest" : "best"; }
-
 constexpr std::string_view kBenchmarkColumns =
     "id, display_name, description, metrics_json, primary_metric, row_policy, open, "
     "quota_per_24h, create_time_ns, min_hidden_pose_share, min_hidden_duration_share, "
@@ -31,7 +28,7 @@ absl::StatusOr<Benchmark> ReadBenchmark(const sql::Row& s) {
   b.description = s.Text(2);
   GTB_ASSIGN_OR_RETURN(b.metrics, MetricDefinitionsFromJson(s.Text(3)));
   b.primary_metric = s.Text(4);
-  b.row_policy = s.Text(5) == "latest" ? RowPolicy::kLatest : RowPolicy::kBest;
+  GTB_ASSIGN_OR_RETURN(b.row_policy, kRowPolicies.Parse(s.Text(5)));
   b.open = s.Int64(6) != 0;
   b.quota_per_24h = static_cast<int>(s.Int64(7));
   b.create_time_ns = s.Int64(8);
@@ -60,11 +57,6 @@ Sequence ReadSequence(const sql::Row& s) {
   q.gt_sha256 = s.Text(6);
   q.create_time_ns = s.Int64(7);
   return q;
-}
-
-Principal ReadPrincipal(const sql::Row& row) {
-  return Principal{row.Int64(0), row.Text(1),
-                   row.Text(2) == "curator" ? Role::kCurator : Role::kSubmitter};
 }
 
 // A SQLite file of a release before schema_migrations: the scoring tables
@@ -137,43 +129,6 @@ absl::StatusOr<std::unique_ptr<ScoringStore>> ScoringStore::Open(
 
 absl::Status ScoringStore::Close() { return absl::OkStatus(); }
 
-absl::StatusOr<Principal> ScoringStore::CreatePrincipal(std::string_view name, Role role,
-                                                        std::string_view token_sha256,
-                                                        int64_t now_ns) {
-  GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
-  auto inserted = db->Execute(
-      "INSERT INTO principals (name, role, token_sha256, create_time_ns) "
-      "VALUES (?1, ?2, ?3, ?4) RETURNING id",
-      sql::Params::Of(name, RoleName(role), token_sha256, now_ns));
-  if (!inserted.ok()) {
-    if (!absl::IsAlreadyExists(inserted.status())) return inserted.status();
-    return absl::AlreadyExistsError(StrCat("owner ", QuoteForMessage(name),
-                                           " exists already: owner names are unique"));
-  }
-  if (inserted->empty()) return absl::InternalError("INSERT INTO principals returned no id");
-  return Principal{inserted->rows[0].Int64(0), std::string(name), role};
-}
-
-absl::StatusOr<std::optional<Principal>> ScoringStore::FindPrincipalByTokenHash(
-    std::string_view token_sha256) {
-  GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
-  GTB_ASSIGN_OR_RETURN(sql::Result found,
-                       db->Execute("SELECT id, name, role FROM principals WHERE token_sha256 = ?1",
-                                   sql::Params::Of(token_sha256)));
-  if (found.empty()) return std::optional<Principal>();
-  return std::optional<Principal>(ReadPrincipal(found.rows[0]));
-}
-
-absl::StatusOr<std::optional<Principal>> ScoringStore::FindPrincipalByName(std::string_view name) {
-  GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
-  GTB_ASSIGN_OR_RETURN(sql::Result found,
-                       db->Execute("SELECT id, name, role FROM principals WHERE name = ?1 "
-                                   "ORDER BY id LIMIT 1",
-                                   sql::Params::Of(name)));
-  if (found.empty()) return std::optional<Principal>();
-  return std::optional<Principal>(ReadPrincipal(found.rows[0]));
-}
-
 absl::Status ScoringStore::CreateBenchmark(const Benchmark& b) {
   GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
   auto status =
@@ -181,7 +136,7 @@ absl::Status ScoringStore::CreateBenchmark(const Benchmark& b) {
                          ") VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12)"),
                   sql::Params::Of(b.id, b.display_name, b.description,
                                   MetricDefinitionsToJson(b.metrics), b.primary_metric,
-                                  RowPolicyName(b.row_policy), b.open, b.quota_per_24h,
+                                  kRowPolicies.Name(b.row_policy), b.open, b.quota_per_24h,
                                   b.create_time_ns, b.min_hidden_pose_share,
                                   b.min_hidden_duration_share, b.failed_quota_per_24h))
           .status();

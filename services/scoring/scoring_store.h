@@ -1,6 +1,6 @@
 // The scoring service's persistent state: metadata (benchmarks, sequences,
-// submissions, scores, principals) in SQLite or PostgreSQL behind the
-// sql:: seam, plus the content-addressed blob folder for packed trajectories
+// submissions, scores; principals belong to the auth component) in SQLite or
+// PostgreSQL behind the sql:: seam, plus the content-addressed blob folder for packed trajectories
 // and error series. Every multi-row change is one transaction; blobs are
 // written before the rows that name them, so a failed request leaves at most
 // an unreferenced, complete blob behind. Scoring jobs are the submissions
@@ -72,11 +72,8 @@ class ScoringStore {
   absl::Status Close();
 
   sql::Dialect dialect() const { return pool_->dialect(); }
-
-  absl::StatusOr<Principal> CreatePrincipal(std::string_view name, Role role,
-                                            std::string_view token_sha256, int64_t now_ns);
-  absl::StatusOr<std::optional<Principal>> FindPrincipalByTokenHash(std::string_view token_sha256);
-  absl::StatusOr<std::optional<Principal>> FindPrincipalByName(std::string_view name);
+  // The database's pool, for the other components on it (AuthStore).
+  sql::ConnectionPool& pool() { return *pool_; }
 
   absl::Status CreateBenchmark(const Benchmark& benchmark);
   absl::StatusOr<Benchmark> GetBenchmark(std::string_view id);

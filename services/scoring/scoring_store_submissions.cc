@@ -16,12 +16,6 @@ namespace {
 
 constexpr int64_t kDayNs = int64_t{24} * 3600 * 1'000'000'000;
 
-SubmissionState StateFromName(std::string_view name) {
-  if (name == "running") return SubmissionState::kRunning;
-  if (name == "succeeded") return SubmissionState::kSucceeded;
-  if (name == "failed") return SubmissionState::kFailed;
-  return SubmissionState::kQueued;
-}
 constexpr std::string_view kSubmissionSelect =
     "SELECT s.id, s.benchmark_id, s.submitter_id, p.name, s.method_name, s.description, "
     "s.paper_url, s.code_url, s.metadata_json, s.baseline, s.state, s.failure_reason, "
@@ -45,7 +39,8 @@ Submission ReadSubmission(const sql::Row& s) {
     }
   }
   m.baseline = s.Int64(9) != 0;
-  m.state = StateFromName(s.Text(10));
+  // The column's CHECK admits only the vocabulary's names.
+  m.state = kSubmissionStates.Parse(s.Text(10)).value_or(SubmissionState::kQueued);
   m.failure_reason = s.Text(11);
   m.create_time_ns = s.Int64(12);
   m.update_time_ns = s.Int64(13);
@@ -224,7 +219,7 @@ absl::StatusOr<std::vector<Submission>> ScoringStore::ListSubmissions(
   if (state) {
     return QuerySubmissions("WHERE s.benchmark_id = ?1 AND s.state = ?2 AND s.id > ?3 "
                             "ORDER BY s.id LIMIT ?4",
-                            sql::Params::Of(benchmark_id, SubmissionStateName(*state), after_id,
+                            sql::Params::Of(benchmark_id, kSubmissionStates.Name(*state), after_id,
                                             limit));
   }
   return QuerySubmissions("WHERE s.benchmark_id = ?1 AND s.id > ?2 ORDER BY s.id LIMIT ?3",

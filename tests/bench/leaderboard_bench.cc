@@ -34,7 +34,11 @@ int Run(int submissions, int calls) {
                    ("gtbench-lb-bench-" + std::to_string(std::random_device{}()));
   auto store = ScoringStore::Open(dir);
   if (!store.ok()) return 1;
-  auto curator = (*store)->CreatePrincipal("curator", Role::kCurator, "h", 1);
+  auto auth_store = AuthStore::Open((*store)->pool());
+  if (!auth_store.ok()) return 1;
+  auto issued = (*auth_store)->IssueToken({.owner = "curator", .role = Role::kCurator}, 1);
+  if (!issued.ok()) return 1;
+  const Principal* curator = &issued->token.owner;
   Benchmark b;
   b.id = "b";
   b.display_name = "b";
@@ -71,11 +75,13 @@ int Run(int submissions, int calls) {
   }
   ChangeFeed feed;
   WorkerPool pool(**store, feed);
-  ScoringServiceImpl service(**store, pool, feed, {});
+  Authenticator authenticator(**auth_store);
+  ScoringServiceImpl service(**store, pool, feed, **auth_store, authenticator, {});
   grpc::ServerBuilder builder;
   int port = 0;
   builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
   builder.RegisterService(&service);
+  authenticator.InstallOn(builder);
   auto server = builder.BuildAndStart();
   auto channel = grpc::CreateChannel("127.0.0.1:" + std::to_string(port),
                                      grpc::InsecureChannelCredentials());

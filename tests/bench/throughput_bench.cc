@@ -16,6 +16,7 @@
 
 #include "common/storage/sql/pool.h"
 #include "services/scoring/change_feed.h"
+#include "common/auth/auth_store.h"
 #include "services/scoring/scoring_store.h"
 #include "services/scoring/worker_pool.h"
 
@@ -70,7 +71,14 @@ void BM_ScoredPerSecond(benchmark::State& state) {
       state.SkipWithError(std::string(store.status().message()).c_str());
       return;
     }
-    auto submitter = (*store)->CreatePrincipal("bench", Role::kSubmitter, "hash", 1);
+    auto auth = AuthStore::Open((*store)->pool());
+    if (!auth.ok()) {
+      state.SkipWithError(std::string(auth.status().message()).c_str());
+      return;
+    }
+    auto issued = (*auth)->IssueToken({.owner = "bench"}, 1);
+    auto submitter = issued.ok() ? absl::StatusOr<Principal>(issued->token.owner)
+                                 : absl::StatusOr<Principal>(issued.status());
     Benchmark b;
     b.id = "b";
     b.display_name = "B";

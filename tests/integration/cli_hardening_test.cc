@@ -100,6 +100,9 @@ TEST(CliJson, EveryCommandAcceptsJson) {
       {"submission list", {"--benchmark", "b"}},
       {"leaderboard", {"--benchmark", "b"}},
       {"token create", {"--owner", "o"}},
+      {"token list", {}},
+      {"token revoke", {"1"}},
+      {"token whoami", {}},
   };
   const auto leaves = LeafCommands();
   EXPECT_GE(leaves.size(), required.size());

@@ -19,7 +19,7 @@
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 #include "common/trajectory/trajectory.h"
 #include "tests/support/test_data.h"
 

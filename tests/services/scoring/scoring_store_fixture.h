@@ -1,4 +1,4 @@
-// The scoring store's test fixture, parameterised over the backends: SQLite
+// The scoring store's test fixture (with the auth store on its database), parameterised over the backends: SQLite
 // (a temp data directory) and PostgreSQL (a schema of its own on the server
 // in GTBENCH_TEST_PG_URL; skipped when the variable is not set).
 #pragma once
@@ -12,6 +12,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/auth/auth_store.h"
 #include "common/storage/sql/pool.h"
 #include "services/scoring/scoring_store.h"
 
@@ -55,11 +56,11 @@ class ScoringStoreTest : public ::testing::TestWithParam<sql::Dialect> {
       options_.exclusive = false;
     }
     Reopen();
-    auto curator = store_->CreatePrincipal("curator", Role::kCurator, "hash-c", 1);
+    auto curator = auth_->IssueToken({.owner = "curator", .role = Role::kCurator}, 1);
     ASSERT_TRUE(curator.ok()) << curator.status();
-    auto alice = store_->CreatePrincipal("alice", Role::kSubmitter, "hash-a", 1);
-    ASSERT_TRUE(alice.ok());
-    alice_ = *alice;
+    auto alice = auth_->IssueToken({.owner = "alice", .role = Role::kSubmitter}, 1);
+    ASSERT_TRUE(alice.ok()) << alice.status();
+    alice_ = alice->token.owner;
     Benchmark b;
     b.id = "b";
     b.display_name = "B";
@@ -74,6 +75,7 @@ class ScoringStoreTest : public ::testing::TestWithParam<sql::Dialect> {
     ASSERT_TRUE(store_->CreateSequence(s, Line(10)).ok());
   }
   void TearDown() override {
+    auth_.reset();
     store_.reset();
     std::error_code ignored;
     std::filesystem::remove_all(dir_, ignored);
@@ -85,10 +87,14 @@ class ScoringStoreTest : public ::testing::TestWithParam<sql::Dialect> {
     }
   }
   void Reopen() {
+    auth_.reset();
     store_.reset();
     auto store = ScoringStore::Open(options_);
     ASSERT_TRUE(store.ok()) << store.status();
     store_ = std::move(*store);
+    auto auth = AuthStore::Open(store_->pool());
+    ASSERT_TRUE(auth.ok()) << auth.status();
+    auth_ = std::move(*auth);
   }
   bool postgres() const { return GetParam() == sql::Dialect::kPostgres; }
   absl::StatusOr<CreatedSubmission> Submit(int quota, int64_t now_ns,
@@ -105,6 +111,7 @@ class ScoringStoreTest : public ::testing::TestWithParam<sql::Dialect> {
   std::filesystem::path dir_;
   ScoringStoreOptions options_;
   std::unique_ptr<ScoringStore> store_;
+  std::unique_ptr<AuthStore> auth_;  // on store_'s pool
   Principal alice_;
 };
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/auth/token.h"
 #include "common/storage/sql/notifier.h"
 #include "common/storage/sqlite.h"
 #include "services/scoring/change_feed.h"
@@ -216,14 +217,19 @@ TEST(ScoringStoreLegacyTest, ASqliteFileAtUserVersionOneIsAdoptedAndUpgraded) {
     const Migration v1[] = {{1, kScoringMigrations[0].sql}};
     ASSERT_TRUE(Migrate(*db, v1).ok());
     ASSERT_TRUE(db->Exec("INSERT INTO principals (name, role, token_sha256, create_time_ns) "
-                         "VALUES ('curator', 'curator', 'old-hash', 1)")
+                         "VALUES ('curator', 'curator', '" + HashToken("gtb_legacy") + "', 1)")
                     .ok());
   }
   auto store = ScoringStore::Open(dir);
   ASSERT_TRUE(store.ok()) << store.status();
-  auto curator = (*store)->FindPrincipalByTokenHash("old-hash");
-  ASSERT_TRUE(curator.ok() && curator->has_value());
-  EXPECT_EQ((*curator)->name, "curator");
+  // The token of the old release still authenticates, now from `tokens`.
+  auto auth = AuthStore::Open((*store)->pool());
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  auto curator = (*auth)->Authenticate("gtb_legacy", 2);
+  ASSERT_TRUE(curator.ok() && curator->has_value()) << curator.status();
+  EXPECT_EQ((*curator)->principal.name, "curator");
+  EXPECT_EQ((*curator)->principal.role, Role::kCurator);
+  auth->reset();
   store->reset();
   auto connection = sql::OpenConnection("sqlite:" + (dir / "gtbench.sqlite").string());
   ASSERT_TRUE(connection.ok());

@@ -244,12 +244,6 @@ TEST_P(ScoringStoreHardeningTest, ATempFileOfAKilledWriteIsGoneAfterReopening) {
   EXPECT_FALSE(std::filesystem::exists(temp));
 }
 
-TEST_P(ScoringStoreHardeningTest, OwnerNamesAreUnique) {
-  auto again = store_->CreatePrincipal("alice", Role::kSubmitter, "hash-a2", 2);
-  EXPECT_EQ(again.status().code(), absl::StatusCode::kAlreadyExists);
-  EXPECT_NE(again.status().message().find("unique"), std::string_view::npos);
-}
-
 TEST_P(ScoringStoreHardeningTest, GarbageCollectionRemovesOnlyUnreferencedOldBlobs) {
   auto blobs = BlobStore::Open(options_.blob_dir);
   ASSERT_TRUE(blobs.ok());

@@ -17,10 +17,10 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 #include "fast_float/fast_float.h"
 
-namespace gtbench::internal {
+namespace gtbench::text {
 
 // This Abseil build has its own string_view type, which StrCat and Status
 // take; our interfaces use std::string_view.
@@ -208,4 +208,4 @@ inline bool FieldCursor::AtEnd() {
   return p_ == end_;
 }
 
-}  // namespace gtbench::internal
+}  // namespace gtbench::text

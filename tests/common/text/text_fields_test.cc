@@ -1,7 +1,7 @@
 // FieldCursor reads doubles with fast_float inline and falls back to
 // std::from_chars (ParseDoublePrefix) for what fast_float cannot classify.
 // Both must read every field alike, to the bit, stopping at the same byte.
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace gtbench::internal {
+namespace gtbench::text {
 namespace {
 
 // What the cursor makes of `field`: ok, the value's bits, where it stopped
@@ -75,4 +75,4 @@ TEST(FieldCursorTest, ReadsRandomDoublesAsFromCharsDoes) {
 }
 
 }  // namespace
-}  // namespace gtbench::internal
+}  // namespace gtbench::text

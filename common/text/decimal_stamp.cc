@@ -1,4 +1,4 @@
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 
 #include <algorithm>
 #include <charconv>

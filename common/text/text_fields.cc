@@ -1,4 +1,4 @@
-#include "common/trajectory/text_fields.h"
+#include "common/text/text_fields.h"
 
 #include <algorithm>
 #include <charconv>
@@ -15,9 +15,9 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/escaping.h"
 #include "absl/strings/str_cat.h"
-#include "common/trajectory/decimal_stamp.h"
+#include "common/text/decimal_stamp.h"
 
-namespace gtbench::internal {
+namespace gtbench::text {
 namespace {
 
 constexpr size_t kMaxQuotedTokenBytes = 40;
@@ -200,4 +200,4 @@ std::string FormatDouble(double value) {
   return text;
 }
 
-}  // namespace gtbench::internal
+}  // namespace gtbench::text
