@@ -23,6 +23,8 @@ if(GTBENCH_BUILD_BENCHMARKS)
   target_compile_options(gtbench-bench PRIVATE ${GTB_WARNINGS})
   target_include_directories(gtbench-bench PRIVATE ${PROJECT_SOURCE_DIR})
   target_link_libraries(gtbench-bench PRIVATE gtb_scoring_core benchmark::benchmark)
+  target_compile_definitions(gtbench-bench PRIVATE
+    GTBENCH_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
 
 if(GTBENCH_BUILD_BENCHMARKS)

@@ -1,9 +1,8 @@
 #include "common/auth/auth_store.h"
 
-#include <charconv>
-
 #include "common/auth/auth_schema.h"
 #include "common/auth/token.h"
+#include "common/server/resource_name.h"
 #include "common/status/status_macros.h"
 #include "common/storage/sql/transaction.h"
 #include "common/strings/str_cat.h"
@@ -86,18 +85,7 @@ absl::StatusOr<Principal> OwnerOn(sql::Connection& db, const TokenRequest& reque
 std::string TokenName(int64_t id) { return StrCat("tokens/", id); }
 
 absl::StatusOr<int64_t> ParseTokenName(std::string_view name, std::string_view field) {
-  constexpr std::string_view kPrefix = "tokens/";
-  int64_t id = 0;
-  if (name.substr(0, kPrefix.size()) == kPrefix) {
-    const std::string_view digits = name.substr(kPrefix.size());
-    auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-    if (ec == std::errc() && end == digits.data() + digits.size() && id > 0 &&
-        digits[0] != '0') {
-      return id;
-    }
-  }
-  return absl::InvalidArgumentError(
-      StrCat(field, ": ", QuoteForMessage(name), " is not a token name (tokens/{id})"));
+  return ParseNumericResourceName(name, "tokens/{id}", field);
 }
 
 absl::StatusOr<std::unique_ptr<AuthStore>> AuthStore::Open(sql::ConnectionPool& pool) {

@@ -1,3 +1,3 @@
-gtb_library(gtb_storage SOURCES blob_store.cc dir_lock.cc sqlite.cc
+gtb_library(gtb_storage SOURCES blob_store.cc dir_lock.cc sql_head.cc sqlite.cc
   DEPS gtb_crypto gtb_base PkgConfig::SQLITE3)
 add_subdirectory(sql)

@@ -8,31 +8,10 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status/status_macros.h"
+#include "common/storage/sql_head.h"
 
 namespace gtbench {
 namespace {
-
-// The first few words of a statement, to say which one failed without
-// quoting a whole schema into the message.
-std::string SqlHead(std::string_view sql) {
-  constexpr int kMaxWords = 3;
-  constexpr size_t kMaxChars = 48;
-  std::string head;
-  int words = 0;
-  size_t i = 0;
-  while (i < sql.size() && words < kMaxWords) {
-    while (i < sql.size() && absl::ascii_isspace(static_cast<unsigned char>(sql[i]))) ++i;
-    size_t start = i;
-    while (i < sql.size() && !absl::ascii_isspace(static_cast<unsigned char>(sql[i]))) ++i;
-    if (i == start) break;
-    if (!head.empty()) head += ' ';
-    head.append(sql.substr(start, i - start));
-    ++words;
-  }
-  if (head.size() > kMaxChars) head.resize(kMaxChars);
-  while (!head.empty() && head.back() == ';') head.pop_back();
-  return head;
-}
 
 absl::StatusCode CodeFor(int rc) {
   switch (rc) {
@@ -269,80 +248,5 @@ absl::StatusOr<Statement> Database::Prepare(std::string_view sql) {
 int64_t Database::LastInsertRowId() const { return sqlite3_last_insert_rowid(db_); }
 
 int64_t Database::Changes() const { return sqlite3_changes64(db_); }
-
-// --- Transaction ------------------------------------------------------------
-
-absl::StatusOr<Transaction> Transaction::Begin(Database& db) {
-  GTB_RETURN_IF_ERROR(db.Exec("BEGIN IMMEDIATE"));
-  return Transaction(&db);
-}
-
-Transaction::Transaction(Transaction&& other) noexcept : db_(std::exchange(other.db_, nullptr)) {}
-
-Transaction::~Transaction() { Rollback().IgnoreError(); }
-
-absl::Status Transaction::Commit() {
-  if (db_ == nullptr) return absl::FailedPreconditionError("sqlite: transaction already finished");
-  GTB_RETURN_IF_ERROR(db_->Exec("COMMIT"));
-  db_ = nullptr;
-  return absl::OkStatus();
-}
-
-absl::Status Transaction::Rollback() {
-  if (db_ == nullptr) return absl::OkStatus();
-  Database* db = std::exchange(db_, nullptr);
-  // Some errors (SQLITE_FULL, IOERR, NOMEM) already rolled back; a second
-  // ROLLBACK would fail with "no transaction is active".
-  if (!db->is_open() || sqlite3_get_autocommit(db->handle()) != 0) return absl::OkStatus();
-  return db->Exec("ROLLBACK");
-}
-
-// --- Migrations -------------------------------------------------------------
-
-absl::StatusOr<int> SchemaVersion(Database& db) {
-  GTB_ASSIGN_OR_RETURN(Statement statement, db.Prepare("PRAGMA user_version"));
-  GTB_ASSIGN_OR_RETURN(bool has_row, statement.Step());
-  if (!has_row) return absl::InternalError("sqlite: PRAGMA user_version returned no row");
-  return static_cast<int>(statement.ColumnInt64(0));
-}
-
-absl::Status Migrate(Database& db, std::span<const Migration> migrations) {
-  int previous = 0;
-  for (const Migration& migration : migrations) {
-    if (migration.version <= previous) {
-      return absl::InvalidArgumentError(
-          absl::StrFormat("migration versions must be >= 1 and strictly increasing: %d follows %d",
-                          migration.version, previous));
-    }
-    previous = migration.version;
-  }
-  const int latest = previous;
-
-  auto refuse_newer = [latest](int current) {
-    return absl::FailedPreconditionError(
-        absl::StrFormat("database schema version %d is newer than this build supports (%d); "
-                        "upgrade gtbench or use a matching data directory",
-                        current, latest));
-  };
-  GTB_ASSIGN_OR_RETURN(int current, SchemaVersion(db));
-  if (current > latest) return refuse_newer(current);
-  for (const Migration& migration : migrations) {
-    if (migration.version <= current) continue;
-    GTB_ASSIGN_OR_RETURN(Transaction transaction, Transaction::Begin(db));
-    // Re-read under the write lock: another process may have migrated since.
-    GTB_ASSIGN_OR_RETURN(current, SchemaVersion(db));
-    if (current > latest) return refuse_newer(current);
-    if (migration.version <= current) continue;  // rolls back the empty transaction
-    absl::Status applied = db.Exec(migration.sql);
-    if (!applied.ok()) {
-      return absl::Status(applied.code(), absl::StrFormat("migration %d: %s", migration.version,
-                                                          applied.message()));
-    }
-    GTB_RETURN_IF_ERROR(db.Exec(absl::StrFormat("PRAGMA user_version = %d", migration.version)));
-    GTB_RETURN_IF_ERROR(transaction.Commit());
-    current = migration.version;
-  }
-  return absl::OkStatus();
-}
 
 }  // namespace gtbench

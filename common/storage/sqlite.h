@@ -1,8 +1,9 @@
-// Thin RAII wrapper over the SQLite3 C API: the embedded metadata store's
-// connection, prepared statements, transactions and versioned schema
-// migrations, with SQLite result codes turned into absl::Status values.
+// Thin RAII wrapper over the SQLite3 C API: a connection and prepared
+// statements, with SQLite result codes turned into absl::Status values. The
+// sql:: seam's SqliteConnection is built on it; transactions and migrations
+// are the seam's (common/storage/sql), the same on both backends.
 //
-// Threading: a Database, and every Statement and Transaction made from it, is
+// Threading: a Database, and every Statement made from it, is
 // used from one thread at a time; the owner serialises access (a mutex, or a
 // connection per thread). Connections are opened SQLITE_OPEN_FULLMUTEX anyway,
 // so a slip costs a lost error message, not a corrupt database.
@@ -134,47 +135,6 @@ class Database {
 
   sqlite3* db_;
 };
-
-// BEGIN IMMEDIATE ... COMMIT, rolled back on destruction unless committed.
-// IMMEDIATE takes the write lock up front, so a conflicting writer waits (or
-// fails with UNAVAILABLE) at Begin rather than midway through the changes.
-// Precondition: the Database outlives the Transaction; transactions do not nest.
-class Transaction {
- public:
-  static absl::StatusOr<Transaction> Begin(Database& db);
-
-  Transaction(Transaction&& other) noexcept;
-  Transaction& operator=(Transaction&&) = delete;
-  Transaction(const Transaction&) = delete;
-  Transaction& operator=(const Transaction&) = delete;
-  ~Transaction();
-
-  // On failure the transaction stays open and is rolled back by the destructor.
-  absl::Status Commit();
-  absl::Status Rollback();
-
- private:
-  explicit Transaction(Database* db) : db_(db) {}
-
-  Database* db_;  // null once committed, rolled back or moved from
-};
-
-// One schema step. `sql` runs inside the migration's transaction, so it must
-// not contain BEGIN/COMMIT, and `PRAGMA foreign_keys` has no effect there.
-struct Migration {
-  int version;
-  std::string_view sql;
-};
-
-// Applies, each in its own transaction, every migration whose version exceeds
-// the database's `PRAGMA user_version`, then sets user_version to it.
-// Preconditions (INVALID_ARGUMENT otherwise): versions are >= 1 and strictly
-// increasing. A database whose user_version exceeds the last migration was
-// written by a newer build and is refused with FAILED_PRECONDITION.
-absl::Status Migrate(Database& db, std::span<const Migration> migrations);
-
-// PRAGMA user_version.
-absl::StatusOr<int> SchemaVersion(Database& db);
 
 // ---------------------------------------------------------------------------
 // Implementation of the templates.

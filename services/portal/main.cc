@@ -114,10 +114,9 @@ int main(int argc, char** argv) {
   int hold_ms = 0;
   std::string port_file;
   int workers = 2;
-  int default_quota = 5;
-  int default_failed_quota = 10;
-  int uploads_per_caller = 2;
-  int64_t max_upload_mib = 1024;
+  // The service's own defaults are the flags' defaults (stated once there).
+  gtbench::ScoringServiceOptions service_options;
+  int64_t max_upload_mib = service_options.max_upload_bytes >> 20;
   bool demo = false;
   app.add_option("--listen", transport.listen_address, "host:port to serve on")
       ->capture_default_str();
@@ -148,15 +147,15 @@ int main(int argc, char** argv) {
   app.add_option("--workers", workers, "scoring threads (0 = API only)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
-  app.add_option("--default-quota", default_quota,
+  app.add_option("--default-quota", service_options.quotas.submissions_per_24h,
                  "submissions per submitter and benchmark per rolling 24 h (0 = unlimited)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--default-failed-quota", default_failed_quota,
+  app.add_option("--default-failed-quota", service_options.quotas.failed_per_24h,
                  "failed submissions per submitter and benchmark per rolling 24 h (0 = unlimited)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--uploads-per-caller", uploads_per_caller,
+  app.add_option("--uploads-per-caller", service_options.max_uploads_per_caller,
                  "upload streams one token may have open at once")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
@@ -267,10 +266,6 @@ int main(int argc, char** argv) {
   worker_options.poll_interval = std::chrono::milliseconds(poll_ms);
   worker_options.hold = std::chrono::milliseconds(hold_ms);
   gtbench::WorkerPool pool(**store, feed, worker_options);
-  gtbench::ScoringServiceOptions service_options;
-  service_options.default_quota_per_24h = default_quota;
-  service_options.default_failed_quota_per_24h = default_failed_quota;
-  service_options.max_uploads_per_caller = uploads_per_caller;
   service_options.max_upload_bytes = max_upload_mib << 20;
   gtbench::Authenticator authenticator(**auth_store);
   gtbench::AuthServiceImpl auth_service(**auth_store, authenticator);

@@ -6,7 +6,9 @@
 #include "absl/strings/match.h"
 #include "common/strings/str_cat.h"
 #include "absl/strings/str_split.h"
+#include "common/server/resource_name.h"
 #include "common/status/status_macros.h"
+#include "common/strings/text_safety.h"
 
 namespace gtbench {
 namespace {
@@ -151,35 +153,29 @@ std::string SequenceName(const std::string& b, const std::string& s) {
 }
 std::string SubmissionName(int64_t id) { return StrCat("submissions/", id); }
 
+// An id that fails its rule gets the same message as a malformed name: the
+// name as a whole is what the caller sent.
 absl::StatusOr<std::string> ParseBenchmarkName(const std::string& name, const std::string& field) {
-  std::vector<std::string> parts = absl::StrSplit(name, '/');
-  if (parts.size() != 2 || parts[0] != "benchmarks" || !ValidateBenchmarkId(parts[1]).ok()) {
-    return FieldError(field, StrCat("\"", name, "\" is not benchmarks/{benchmark}"));
+  constexpr std::string_view kPattern = "benchmarks/{benchmark}";
+  GTB_ASSIGN_OR_RETURN(auto ids, ParseResourceName(name, kPattern, field));
+  if (!ValidateBenchmarkId(ids[0]).ok()) {
+    return FieldError(field, StrCat(QuoteForMessage(name), " is not ", kPattern));
   }
-  return parts[1];
+  return ids[0];
 }
 
 absl::StatusOr<std::pair<std::string, std::string>> ParseSequenceName(const std::string& name,
                                                                       const std::string& field) {
-  std::vector<std::string> parts = absl::StrSplit(name, '/');
-  if (parts.size() != 4 || parts[0] != "benchmarks" || parts[2] != "sequences" ||
-      !ValidateBenchmarkId(parts[1]).ok() || !ValidateSequenceId(parts[3]).ok()) {
-    return FieldError(field, StrCat("\"", name,
-                                          "\" is not benchmarks/{benchmark}/sequences/{sequence}"));
+  constexpr std::string_view kPattern = "benchmarks/{benchmark}/sequences/{sequence}";
+  GTB_ASSIGN_OR_RETURN(auto ids, ParseResourceName(name, kPattern, field));
+  if (!ValidateBenchmarkId(ids[0]).ok() || !ValidateSequenceId(ids[1]).ok()) {
+    return FieldError(field, StrCat(QuoteForMessage(name), " is not ", kPattern));
   }
-  return std::make_pair(parts[1], parts[3]);
+  return std::make_pair(ids[0], ids[1]);
 }
 
 absl::StatusOr<int64_t> ParseSubmissionName(const std::string& name, const std::string& field) {
-  int64_t id = 0;
-  const std::string_view prefix = "submissions/";
-  if (name.rfind(prefix, 0) == 0) {
-    const char* begin = name.data() + prefix.size();
-    const char* end = name.data() + name.size();
-    auto [ptr, ec] = std::from_chars(begin, end, id);
-    if (ec == std::errc() && ptr == end && begin != end && id > 0) return id;
-  }
-  return FieldError(field, StrCat("\"", name, "\" is not submissions/{id}"));
+  return ParseNumericResourceName(name, "submissions/{id}", field);
 }
 
 v1::Leaderboard LeaderboardToProto(const Benchmark& benchmark,

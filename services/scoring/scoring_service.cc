@@ -183,7 +183,6 @@ grpc::Status ScoringServiceImpl::ListSequences(grpc::ServerContext* context,
                                                const v1::ListSequencesRequest* request,
                                                v1::ListSequencesResponse* response) {
   GTB_GRPC_ASSIGN_OR_RETURN(auto caller, AnyCaller(context));
-  const bool curator = IsCurator(caller);
   GTB_GRPC_ASSIGN_OR_RETURN(std::string benchmark_id, ParseBenchmarkName(request->parent(), "parent"));
   GTB_GRPC_RETURN_IF_ERROR(store_.GetBenchmark(benchmark_id).status());
   GTB_GRPC_ASSIGN_OR_RETURN(int page_size, PageSize(request->page_size()));
@@ -195,8 +194,7 @@ grpc::Status ScoringServiceImpl::ListSequences(grpc::ServerContext* context,
   for (const auto& s : sequences) {
     v1::Sequence* out = response->add_sequences();
     *out = SequenceToProto(s);
-    // A hash would let anyone confirm a guess of hidden ground truth.
-    if (s.hidden && !curator) out->clear_ground_truth_sha256();
+    if (!MaySeeGroundTruth(caller, s)) out->clear_ground_truth_sha256();
   }
   if (more) response->set_next_page_token(MakePageToken("s", sequences.back().id));
   return grpc::Status::OK;
@@ -227,7 +225,7 @@ grpc::Status ScoringServiceImpl::GetGroundTruth(grpc::ServerContext* context,
   GTB_GRPC_ASSIGN_OR_RETURN(auto caller, AnyCaller(context));
   GTB_GRPC_ASSIGN_OR_RETURN(auto ids, ParseSequenceName(request->sequence(), "sequence"));
   GTB_GRPC_ASSIGN_OR_RETURN(Sequence sequence, store_.GetSequence(ids.first, ids.second));
-  if (sequence.hidden && !IsCurator(caller)) {
+  if (!MaySeeGroundTruth(caller, sequence)) {
     return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
                         StrCat(request->sequence(), " is hidden: its ground truth is for curators only"));
   }

@@ -16,14 +16,14 @@
 #include "services/scoring/caller_slots.h"
 #include "services/scoring/change_feed.h"
 #include "services/scoring/leaderboard.h"
+#include "services/scoring/policy.h"
 #include "services/scoring/scoring_store.h"
 #include "services/scoring/worker_pool.h"
 
 namespace gtbench {
 
 struct ScoringServiceOptions {
-  int default_quota_per_24h = 5;          // when a benchmark sets none
-  int default_failed_quota_per_24h = 10;  // failed submissions, when a benchmark sets none
+  QuotaDefaults quotas;                   // when a benchmark sets none
   int64_t max_upload_bytes = int64_t{1} << 30;  // per upload stream, all files
   int max_uploads_per_caller = 2;         // concurrent upload streams
   int max_watches_per_caller = 8;         // concurrent WatchSubmission streams

@@ -62,32 +62,17 @@ grpc::Status ScoringServiceImpl::CreateSubmission(
                           StrCat("header.idempotency_key: ", status.message()));
     }
   }
-  if (submission.baseline && caller.role != Role::kCurator) {
-    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                        "header.submission.baseline: only curators mark baselines");
-  }
-  if (!benchmark.open) {
-    return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
-                        StrCat(header.benchmark(), " is closed for submissions"));
-  }
+  GTB_GRPC_RETURN_IF_ERROR(MaySubmit(caller, benchmark, submission, header.benchmark()));
   // A retry of a call whose reply was lost: answer as the first call did,
   // without reading (or storing) the bytes again.
   GTB_GRPC_ASSIGN_OR_RETURN(
       auto earlier, store_.FindSubmissionByIdempotencyKey(caller.id, submission.idempotency_key));
   if (earlier) return ReplySubmission(*earlier, -1, caller, response);
 
-  // Curators (baselines, re-runs) are not rate limited.
-  const bool curator = caller.role == Role::kCurator;
-  const int quota = curator ? 0
-                    : benchmark.quota_per_24h > 0 ? benchmark.quota_per_24h
-                                                  : options_.default_quota_per_24h;
-  const int failed_quota = curator ? 0
-                           : benchmark.failed_quota_per_24h > 0
-                               ? benchmark.failed_quota_per_24h
-                               : options_.default_failed_quota_per_24h;
+  const Quotas quotas = QuotasFor(caller, benchmark, options_.quotas);
   // Quota first, from the header alone: an over-quota upload costs no read.
   GTB_GRPC_RETURN_IF_ERROR(
-      store_.CheckAdmission(submission, quota, failed_quota, NowNs()).status());
+      store_.CheckAdmission(submission, quotas.submissions, quotas.failed, NowNs()).status());
   GTB_GRPC_ASSIGN_OR_RETURN(CallerSlots::Slot slot, TakeSlot(upload_slots_, caller, "uploads"));
 
   // Each file is hashed and parsed as its parts arrive: memory per upload is
@@ -164,7 +149,7 @@ grpc::Status ScoringServiceImpl::CreateSubmission(
 
   GTB_GRPC_ASSIGN_OR_RETURN(
       CreatedSubmission created,
-      store_.CreateSubmission(submission, trajectories, quota, failed_quota, NowNs()));
+      store_.CreateSubmission(submission, trajectories, quotas.submissions, quotas.failed, NowNs()));
   workers_.Wake();
   feed_.Notify();
   return ReplySubmission(created.id, created.remaining_quota, caller, response);
@@ -217,25 +202,24 @@ absl::Status ScoringServiceImpl::FillSubmission(const Submission& s,
   out->set_baseline(s.baseline);
   for (const auto& t : s.trajectories) out->add_sequences(SequenceName(s.benchmark_id, t.sequence_id));
   out->set_state(StateToProto(s.state));
-  const bool curator = IsCurator(caller);
-  const bool owner = caller && caller->id == s.submitter_id;
-  // Other submitters do not read someone's failure reason; its owner reads it
-  // redacted when it is about a hidden sequence.
-  if (curator) {
-    out->set_failure_reason(s.failure_reason);
-  } else if (owner) {
-    GTB_ASSIGN_OR_RETURN(std::string reason, ReasonForSubmitter(s));
-    out->set_failure_reason(reason);
+  switch (FailureReasonView(caller, s)) {
+    case ReasonView::kFull: out->set_failure_reason(s.failure_reason); break;
+    case ReasonView::kOwner: {
+      GTB_ASSIGN_OR_RETURN(std::string reason, ReasonForSubmitter(s));
+      out->set_failure_reason(reason);
+      break;
+    }
+    case ReasonView::kNone: break;
   }
   out->set_submitter(s.submitter_name);
   out->set_create_time_ns(s.create_time_ns);
   out->set_update_time_ns(s.update_time_ns);
   if (s.state != SubmissionState::kSucceeded) return absl::OkStatus();
-  std::map<std::string, bool> hidden;
+  std::map<std::string, bool> detail;  // per sequence: MaySeeScoreDetail
   for (const Score& score : s.scores) {
-    if (!hidden.count(score.sequence_id)) {
+    if (!detail.count(score.sequence_id)) {
       GTB_ASSIGN_OR_RETURN(Sequence sequence, store_.GetSequence(s.benchmark_id, score.sequence_id));
-      hidden[score.sequence_id] = sequence.hidden;
+      detail[score.sequence_id] = MaySeeScoreDetail(caller, s, sequence);
     }
     auto* p = out->add_scores();
     p->set_sequence(SequenceName(s.benchmark_id, score.sequence_id));
@@ -253,9 +237,7 @@ absl::Status ScoringServiceImpl::FillSubmission(const Submission& s,
     p->set_sse(score.stats.sse);
     p->set_kitti_translation_percent(score.kitti_translation_percent);
     p->set_kitti_rotation_deg_per_100m(score.kitti_rotation_deg_per_100m);
-    const bool full = view == v1::SUBMISSION_VIEW_FULL &&
-                      (curator || (owner && !hidden[score.sequence_id]));
-    if (!full) continue;
+    if (view != v1::SUBMISSION_VIEW_FULL || !detail[score.sequence_id]) continue;
     if (score.alignment) Sim3ToProto(*score.alignment, p->mutable_alignment());
   }
   return absl::OkStatus();
@@ -283,21 +265,13 @@ grpc::Status ScoringServiceImpl::GetErrorSeries(grpc::ServerContext* context,
   GTB_GRPC_ASSIGN_OR_RETURN(int64_t id, ParseSubmissionName(request->submission(), "submission"));
   GTB_GRPC_ASSIGN_OR_RETURN(auto ids, ParseSequenceName(request->sequence(), "sequence"));
   GTB_GRPC_ASSIGN_OR_RETURN(Submission submission, store_.GetSubmission(id));
-  const bool curator = caller.role == Role::kCurator;
-  if (!curator && caller.id != submission.submitter_id) {
-    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                        "per-pose errors are for the submission's submitter and curators");
-  }
+  GTB_GRPC_RETURN_IF_ERROR(MayReadErrorSeries(caller, submission));
   if (ids.first != submission.benchmark_id) {
     return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT,
                         "sequence: not a sequence of the submission's benchmark");
   }
   GTB_GRPC_ASSIGN_OR_RETURN(Sequence sequence, store_.GetSequence(ids.first, ids.second));
-  if (sequence.hidden && !curator) {
-    return grpc::Status(grpc::StatusCode::PERMISSION_DENIED,
-                        StrCat(request->sequence(), " is hidden: its per-pose errors are for "
-                                                    "curators only"));
-  }
+  GTB_GRPC_RETURN_IF_ERROR(MayReadErrorSeriesOn(caller, submission, sequence, request->sequence()));
   const Score* score = nullptr;
   for (const Score& s : submission.scores) {
     if (s.sequence_id == ids.second && s.metric == request->metric()) score = &s;

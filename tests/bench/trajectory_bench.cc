@@ -118,8 +118,42 @@ void BM_FullPipeline(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
+// A recorded file's lines (TUM fr2/desk ground truth: 4 decimals, ~68 B a
+// line) tiled to n poses, each tile's stamps after the previous tile's: what
+// a 10^6-pose upload of real data costs, rather than of 17-digit doubles.
+void BM_ParseTumRecorded(benchmark::State& state) {
+  static std::map<size_t, std::string> cache;
+  const size_t n = static_cast<size_t>(state.range(0));
+  if (!cache.count(n)) {
+    auto tile = ReadTrajectoryFile(
+        GTBENCH_SHARED_DATA_DIR "/trajectories/tum_rgbd/fr2_desk_groundtruth.txt",
+        TrajectoryFormat::kTum, {.allow_repeated_stamps = true});
+    if (!tile.ok()) {
+      state.SkipWithError("../shared/data is absent: no recorded file to tile");
+      return;
+    }
+    const int64_t period = tile->stamps_ns.back() - tile->stamps_ns.front() + 10'000'000;
+    Trajectory tiled;
+    tiled.Reserve(n, true);
+    for (size_t i = 0; i < n; ++i) {
+      const size_t k = i % tile->size();
+      tiled.stamps_ns.push_back(tile->stamps_ns[k] + static_cast<int64_t>(i / tile->size()) * period);
+      tiled.positions.push_back(tile->positions[k]);
+      tiled.rotations.push_back(tile->rotations[k]);
+    }
+    cache[n] = *FormatTrajectory(tiled, TrajectoryFormat::kTum);
+  }
+  const std::string& text = cache[n];
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ParseTrajectory(text, TrajectoryFormat::kTum, "recorded", {.allow_repeated_stamps = true}));
+  }
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+  state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(text.size()));
+}
+
 #define GTB_SIZES ->Arg(10'000)->Arg(100'000)->Arg(1'000'000)->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_ParseTum) GTB_SIZES->Arg(10'000'000);
+BENCHMARK(BM_ParseTumRecorded)->Arg(1'000'000)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MatchPoses) GTB_SIZES;
 BENCHMARK(BM_ApeSe3) GTB_SIZES;
 BENCHMARK(BM_Rpe1m) GTB_SIZES;

@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/storage/sql/connection.h"
+#include "common/storage/sql_head.h"
 
 namespace gtbench::sql {
 
@@ -19,8 +20,7 @@ struct ParsedSql {
 
 absl::StatusOr<ParsedSql> ParsePlaceholders(std::string_view sql, Dialect dialect);
 
-// The first few words of a statement, for error messages.
-std::string SqlHead(std::string_view sql);
+using ::gtbench::SqlHead;  // common/storage/sql_head.h
 
 // Refuses a call whose values do not match the statement's placeholders.
 absl::Status CheckParamCount(const ParsedSql& parsed, const Params& params, Dialect dialect,

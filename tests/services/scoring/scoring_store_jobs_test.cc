@@ -214,8 +214,9 @@ TEST(ScoringStoreLegacyTest, ASqliteFileAtUserVersionOneIsAdoptedAndUpgraded) {
   {
     auto db = Database::Open((dir / "gtbench.sqlite").string());
     ASSERT_TRUE(db.ok()) << db.status();
-    const Migration v1[] = {{1, kScoringMigrations[0].sql}};
-    ASSERT_TRUE(Migrate(*db, v1).ok());
+    // What the old migrator did for version 1.
+    ASSERT_TRUE(db->Exec(kScoringMigrations[0].sql).ok());
+    ASSERT_TRUE(db->Exec("PRAGMA user_version = 1").ok());
     ASSERT_TRUE(db->Exec("INSERT INTO principals (name, role, token_sha256, create_time_ns) "
                          "VALUES ('curator', 'curator', '" + HashToken("gtb_legacy") + "', 1)")
                     .ok());
