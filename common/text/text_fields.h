@@ -146,6 +146,78 @@ struct ParsedNumber {
   const char* next;  // where parsing stopped
 };
 
+// The numbers recorded files mostly hold ("-0.1357", "0.999996960"), read
+// without the general parser: [-]digits[.digits] with at most 15 digits in
+// all and no exponent. Then m / 10^k divides two exactly representable
+// doubles, which IEEE rounds correctly (Clinger's fast path): the double
+// strtod and fast_float give, at a fraction of their cost. False (nothing
+// read) for anything else, which the general parser then takes.
+inline bool ParseShortDecimal(const char* p, const char* end, double* value, const char** next) {
+  static constexpr double kPowersOfTen[16] = {1e0, 1e1, 1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                              1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15};
+  const bool negative = p != end && *p == '-';
+  if (negative) ++p;
+  const char* const int_begin = p;
+  uint64_t mantissa = 0;
+  while (p != end && static_cast<unsigned>(*p - '0') < 10) {
+    mantissa = mantissa * 10 + static_cast<unsigned>(*p - '0');
+    ++p;
+  }
+  if (p == int_begin) return false;
+  ptrdiff_t digits = p - int_begin;
+  ptrdiff_t decimals = 0;
+  if (p != end && *p == '.') {
+    const char* const frac_begin = ++p;
+    while (p != end && static_cast<unsigned>(*p - '0') < 10) {
+      mantissa = mantissa * 10 + static_cast<unsigned>(*p - '0');
+      ++p;
+    }
+    decimals = p - frac_begin;
+    digits += decimals;
+  }
+  // Past 15 digits the mantissa may exceed 2^53 (or have wrapped).
+  if (digits > 15 || (p != end && (*p == 'e' || *p == 'E'))) return false;
+  const double magnitude = static_cast<double>(mantissa) / kPowersOfTen[decimals];
+  *value = negative ? -magnitude : magnitude;
+  *next = p;
+  return true;
+}
+
+// Stamps as recorded files write them ("1311868163.8697"): digits, then at
+// most 9 decimals, no sign or exponent, the whole seconds at most
+// 9223372035 (so the nanoseconds fit int64). Exact integer arithmetic; false
+// (nothing read) for anything else.
+inline bool ParsePlainSecondsToNs(const char* p, const char* end, int64_t* stamp_ns,
+                                  const char** next) {
+  static constexpr int64_t kScale[10] = {1'000'000'000, 100'000'000, 10'000'000, 1'000'000,
+                                         100'000,       10'000,      1'000,      100,
+                                         10,            1};
+  const char* const int_begin = p;
+  uint64_t seconds = 0;
+  while (p != end && static_cast<unsigned>(*p - '0') < 10 && p - int_begin < 11) {
+    seconds = seconds * 10 + static_cast<unsigned>(*p - '0');
+    ++p;
+  }
+  if (p == int_begin || seconds > 9'223'372'035 ||
+      (p != end && static_cast<unsigned>(*p - '0') < 10)) {
+    return false;
+  }
+  int64_t fraction = 0;
+  ptrdiff_t decimals = 0;
+  if (p != end && *p == '.') {
+    const char* const frac_begin = ++p;
+    while (p != end && static_cast<unsigned>(*p - '0') < 10 && p - frac_begin < 10) {
+      fraction = fraction * 10 + (*p - '0');
+      ++p;
+    }
+    decimals = p - frac_begin;
+  }
+  if (decimals > 9 || (p != end && (*p == 'e' || *p == 'E'))) return false;
+  *stamp_ns = static_cast<int64_t>(seconds) * 1'000'000'000 + fraction * kScale[decimals];
+  *next = p;
+  return true;
+}
+
 // Parses the double at the start of [begin, end) as std::from_chars does,
 // after SkipPlus. Values below the double range
 // read as zero, as strtod and numpy read them.
@@ -182,6 +254,8 @@ inline bool FieldCursor::NextDouble(double* value) {
   // overflow: this fast_float does not tell), NaN and failures go the slow
   // way, which tells them apart.
   const char* const begin = SkipPlus(p_, end_);
+  const char* short_end;
+  if (ParseShortDecimal(begin, end_, value, &short_end)) return EndField(short_end);
   const fast_float::from_chars_result fast = fast_float::from_chars(begin, end_, *value);
   if (fast.ec == std::errc() && std::isfinite(*value)) return EndField(fast.ptr);
   const ParsedNumber parsed = ParseDoublePrefix(p_, end_, value);
@@ -197,6 +271,7 @@ inline bool FieldCursor::NextInt64(int64_t* value) {
 inline bool FieldCursor::NextSecondsToNs(int64_t* stamp_ns) {
   if (!BeginField()) return false;
   const char* next;
+  if (ParsePlainSecondsToNs(p_, end_, stamp_ns, &next)) return EndField(next);
   const absl::StatusOr<int64_t> parsed = ParseDecimalSecondsPrefix(p_, end_, &next);
   if (!parsed.ok()) return false;
   *stamp_ns = *parsed;

@@ -5,7 +5,7 @@
 #include <iostream>
 #include <map>
 
-#include "services/scoring/evaluation_json.h"
+#include "services/cli/evaluation_json.h"
 
 namespace gtbench::cli {
 namespace {

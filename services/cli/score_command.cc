@@ -7,7 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "common/trajectory/formats.h"
 #include "services/cli/exit_codes.h"
-#include "services/scoring/evaluation_json.h"
+#include "services/cli/evaluation_json.h"
 #include "services/scoring/model.h"
 
 namespace gtbench::cli {

@@ -1,9 +1,10 @@
 # The pure scoring core: metrics, evaluation, leaderboard ranking, the model
 # and its access policy.
 gtb_library(gtb_scoring_core
-  SOURCES coverage.cc error_stats.cc evaluate.cc evaluation_json.cc kitti_odometry.cc
+  SOURCES coverage.cc error_stats.cc evaluate.cc kitti_odometry.cc
           leaderboard.cc metric_json.cc metrics.cc model.cc policy.cc rpe_pairs.cc
-  DEPS gtb_trajectory gtb_geometry gtb_auth gtb_strings gtb_base nlohmann_json::nlohmann_json)
+  DEPS gtb_trajectory gtb_geometry gtb_auth gtb_strings gtb_base
+  PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Stores and workers: what the server runs the core with.
 gtb_library(gtb_scoring_store

@@ -1,6 +1,8 @@
-// FieldCursor reads doubles with fast_float inline and falls back to
-// std::from_chars (ParseDoublePrefix) for what fast_float cannot classify.
-// Both must read every field alike, to the bit, stopping at the same byte.
+// FieldCursor reads short decimals itself, other doubles with fast_float
+// inline, and falls back to std::from_chars (ParseDoublePrefix) for what
+// fast_float cannot classify; stamps likewise, plain ones itself and others
+// with ParseDecimalSecondsPrefix. Every path must read every field alike, to
+// the bit, stopping at the same byte.
 #include "common/text/text_fields.h"
 
 #include <gtest/gtest.h>
@@ -71,6 +73,66 @@ TEST(FieldCursorTest, ReadsRandomDoublesAsFromCharsDoes) {
     std::snprintf(buffer, sizeof(buffer), "%.*f", static_cast<int>(rng() % 12),
                   static_cast<double>(static_cast<int64_t>(rng() % 2'000'001) - 1'000'000) / 997);
     ExpectSameRead(buffer);
+  }
+}
+
+// Every digit count and point position the short path takes, and the
+// 16-digit ones it hands on, with signs and leading zeros.
+TEST(FieldCursorTest, ReadsShortDecimalsAsFromCharsDoes) {
+  std::mt19937_64 rng(7);
+  for (int i = 0; i < 200000; ++i) {
+    const int digits = 1 + static_cast<int>(rng() % 17);
+    std::string field = rng() % 2 ? "-" : "";
+    std::string number;
+    for (int d = 0; d < digits; ++d) number += static_cast<char>('0' + rng() % 10);
+    const size_t point = rng() % (number.size() + 1);
+    if (point > 0 && rng() % 4 != 0) number.insert(point, ".");
+    ExpectSameRead(field + number);
+  }
+  for (const char* field : {"1.", "-1.", "0.", "-0", "000000000000001.5", "0.000000000000001",
+                            "999999999999999", "9999999999999999", "0.123456789012345",
+                            "0.1234567890123456", "-0.000501930", "1.000000000"}) {
+    ExpectSameRead(field);
+  }
+}
+
+int64_t StampViaCursor(const std::string& field, bool* ok) {
+  FieldCursor cursor(field, Separator::kWhitespace);
+  int64_t ns = 0;
+  *ok = cursor.NextSecondsToNs(&ns) && cursor.AtEnd();
+  return *ok ? ns : 0;
+}
+
+int64_t StampViaGeneral(const std::string& field, bool* ok) {
+  const char* next = nullptr;
+  auto ns = ParseDecimalSecondsPrefix(field.data(), field.data() + field.size(), &next);
+  *ok = ns.ok() && next == field.data() + field.size();
+  return *ok ? *ns : 0;
+}
+
+TEST(FieldCursorTest, ReadsStampsAsTheGeneralParserDoes) {
+  std::mt19937_64 rng(11);
+  std::vector<std::string> fields = {"1311868163.8697", "0", "0.", "1.000000000", "1.0000000001",
+                                     "9223372035.999999999", "9223372036", "9223372036.854775807",
+                                     "99999999999", "00000000001.5", "1e9", "1.5E3", "-1.5",
+                                     "+2", ".5", "1..2"};
+  for (int i = 0; i < 100000; ++i) {
+    std::string field;
+    const int int_digits = 1 + static_cast<int>(rng() % 12);
+    for (int d = 0; d < int_digits; ++d) field += static_cast<char>('0' + rng() % 10);
+    if (rng() % 3 != 0) {
+      field += '.';
+      const int decimals = static_cast<int>(rng() % 12);
+      for (int d = 0; d < decimals; ++d) field += static_cast<char>('0' + rng() % 10);
+    }
+    fields.push_back(field);
+  }
+  for (const std::string& field : fields) {
+    bool cursor_ok = false, general_ok = false;
+    const int64_t cursor_ns = StampViaCursor(field, &cursor_ok);
+    const int64_t general_ns = StampViaGeneral(field, &general_ok);
+    EXPECT_EQ(cursor_ok, general_ok) << field;
+    EXPECT_EQ(cursor_ns, general_ns) << field;
   }
 }
 

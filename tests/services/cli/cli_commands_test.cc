@@ -9,7 +9,7 @@
 #include "services/cli/commands.h"
 #include "services/cli/json_output.h"
 #include "services/cli/remote_common.h"
-#include "services/scoring/evaluation_json.h"
+#include "services/cli/evaluation_json.h"
 
 namespace gtbench::cli {
 namespace {

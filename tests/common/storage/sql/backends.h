@@ -52,7 +52,10 @@ std::string BackendName(const ::testing::TestParamInfo<Dialect>& info);
 
 // Runs `body` in a forked child process (exit code 0 when it returns true).
 // For "another process" tests: the child shares nothing with this process
-// but the database URL. WaitChild returns the exit code (-1: fork failed).
+// but the database URL. Fork before this process starts any thread (a
+// listener, a pool's): the child of a threaded process may inherit a lock
+// another thread held and hang on it. WaitChild returns the exit code (-1:
+// fork failed).
 pid_t StartChild(const std::function<bool()>& body);
 int WaitChild(pid_t pid);
 

@@ -1,5 +1,7 @@
 #include "common/storage/sql/notifier.h"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -96,16 +98,27 @@ TEST_P(NotifierTest, PublishFromAnotherProcessIsSeen) {
     GTEST_SKIP() << "SQLite notifications are in-process by design (one process owns the "
                     "embedded database)";
   }
-  auto listener = Open();
-  ASSERT_NE(listener, nullptr);
-  auto subscription = listener->Subscribe(Channel("cross"));
-  ASSERT_TRUE(subscription.ok());
+  // The child is forked before the listener starts its thread: a fork of a
+  // threaded process may inherit a lock some other thread held (malloc's,
+  // ASan's), and the child would hang on it. It publishes once told that
+  // the subscription stands.
+  int go[2];
+  ASSERT_EQ(::pipe(go), 0);
   const std::string target = url();
   const std::string channel = Channel("cross");
   const pid_t child = StartChild([&] {
+    char byte = 0;
+    if (::read(go[0], &byte, 1) != 1) return false;
     auto notifier = OpenNotifier(target);
     return notifier.ok() && (*notifier)->Publish(channel, "from the child").ok();
   });
+  auto listener = Open();
+  ASSERT_NE(listener, nullptr);
+  auto subscription = listener->Subscribe(channel);
+  ASSERT_TRUE(subscription.ok());
+  ASSERT_EQ(::write(go[1], "g", 1), 1);
+  ::close(go[0]);
+  ::close(go[1]);
   EXPECT_EQ(WaitChild(child), 0);
   auto received = (*subscription)->Wait(milliseconds(5000));
   ASSERT_TRUE(received.has_value());

@@ -1,4 +1,4 @@
-#include "services/scoring/evaluation_json.h"
+#include "services/cli/evaluation_json.h"
 
 namespace gtbench {
 
