@@ -36,9 +36,9 @@ Trajectory TransformedTrajectory(const Sim3& T, const Trajectory& trajectory) {
   Trajectory out;
   // Fresh buffers of up to ~100 MB: advised before the first write (fresh_memory.h).
   out.Reserve(trajectory.size(), trajectory.has_stamps());
-  internal::AdviseHugePages(out.stamps_ns);
-  internal::AdviseHugePages(out.positions);
-  internal::AdviseHugePages(out.rotations);
+  internal::AdviseFreshBuffer(out.stamps_ns);
+  internal::AdviseFreshBuffer(out.positions);
+  internal::AdviseFreshBuffer(out.rotations);
   out.stamps_ns.assign(trajectory.stamps_ns.begin(), trajectory.stamps_ns.end());
   out.positions.resize(trajectory.size());
   out.rotations.resize(trajectory.size());

@@ -128,10 +128,10 @@ absl::StatusOr<PoseMatches> MatchByIndex(const Trajectory& ref, const Trajectory
   }
   PoseMatches matches;
   matches.ref_ids.reserve(ref.size());
-  internal::AdviseHugePages(matches.ref_ids);
+  internal::AdviseFreshBuffer(matches.ref_ids);
   for (size_t i = 0; i < ref.size(); ++i) matches.ref_ids.push_back(i);
   matches.est_ids.reserve(ref.size());
-  internal::AdviseHugePages(matches.est_ids);
+  internal::AdviseFreshBuffer(matches.est_ids);
   matches.est_ids.assign(matches.ref_ids.begin(), matches.ref_ids.end());
   return matches;
 }
@@ -175,8 +175,8 @@ absl::StatusOr<PoseMatches> MatchPoses(const Trajectory& ref, const Trajectory& 
   std::vector<size_t>& other_ids = ref_drives ? matches.est_ids : matches.ref_ids;
   driving_ids.reserve(driving.size());
   other_ids.reserve(driving.size());
-  internal::AdviseHugePages(driving_ids);
-  internal::AdviseHugePages(other_ids);
+  internal::AdviseFreshBuffer(driving_ids);
+  internal::AdviseFreshBuffer(other_ids);
 
   // Driving stamps do not decrease, so each search starts where the last one
   // ended and gallops forward before bisecting: O(1) per pose when the rates
@@ -227,9 +227,9 @@ Trajectory SelectPoses(const Trajectory& trajectory, const std::vector<size_t>& 
   Trajectory out;
   // Fresh buffers of up to ~100 MB: advised before the first write (fresh_memory.h).
   out.Reserve(ids.size(), trajectory.has_stamps());
-  internal::AdviseHugePages(out.positions);
-  internal::AdviseHugePages(out.rotations);
-  internal::AdviseHugePages(out.stamps_ns);
+  internal::AdviseFreshBuffer(out.positions);
+  internal::AdviseFreshBuffer(out.rotations);
+  internal::AdviseFreshBuffer(out.stamps_ns);
   out.positions.resize(ids.size());
   out.rotations.resize(ids.size());
   if (trajectory.has_stamps()) out.stamps_ns.resize(ids.size());

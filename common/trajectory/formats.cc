@@ -31,7 +31,7 @@ using text::SourceLine;
 
 // Files are read and parsed this much at a time: large enough that the
 // syscalls do not show, small enough to stay in cache.
-constexpr size_t kReadBlockBytes = 256 * 1024;
+constexpr size_t kReadBlockBytes = 64 * 1024;
 
 struct FileCloser {
   void operator()(std::FILE* file) const { std::fclose(file); }

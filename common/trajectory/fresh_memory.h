@@ -1,6 +1,8 @@
-// Large fresh buffers cost a page fault per 4 KiB on first write, which on a
-// VM is most of a 10^6-pose parse. Asking for transparent huge pages on such
-// a buffer before writing it cuts those faults 512-fold.
+// Fresh buffers cost a page fault per 4 KiB on first write, ~10 us each on
+// this VM: most of a 10^6-pose parse, and half of scoring a 21k-pose file.
+// Told before the first write, the kernel backs a large buffer with
+// transparent huge pages (512 times fewer faults) and faults a mid-sized one
+// in with one call.
 #pragma once
 
 #include <cstddef>
@@ -8,14 +10,15 @@
 
 namespace gtbench::internal {
 
-// Advises the kernel (Linux madvise MADV_HUGEPAGE) to back the whole pages
-// inside [data, data + bytes) with huge pages. Only worth it, and only done,
-// for buffers of several MiB; a no-op elsewhere or where refused.
-void AdviseHugePages(void* data, size_t bytes);
+// For the whole pages inside [data, data + bytes), about to be written front
+// to back: from 4 MiB on, madvise MADV_HUGEPAGE; from 64 KiB, MADV_POPULATE_WRITE
+// (they are written anyway; one call is cheaper than a fault per page).
+// Linux only; where refused, pages fault as before.
+void AdviseFreshBuffer(void* data, size_t bytes);
 
 template <typename T, typename Allocator>
-void AdviseHugePages(std::vector<T, Allocator>& v) {
-  AdviseHugePages(v.data(), v.capacity() * sizeof(T));
+void AdviseFreshBuffer(std::vector<T, Allocator>& v) {
+  AdviseFreshBuffer(v.data(), v.capacity() * sizeof(T));
 }
 
 }  // namespace gtbench::internal

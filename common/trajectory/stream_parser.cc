@@ -194,9 +194,9 @@ void TrajectoryStreamParser::MaybeReserve() {
   t.Reserve(text::EstimateLineCount(sample_bytes_, sample_newlines_, expected_bytes_,
                                         reader_->min_line_bytes),
             reader_->stamped);
-  internal::AdviseHugePages(t.stamps_ns);
-  internal::AdviseHugePages(t.positions);
-  internal::AdviseHugePages(t.rotations);
+  internal::AdviseFreshBuffer(t.stamps_ns);
+  internal::AdviseFreshBuffer(t.positions);
+  internal::AdviseFreshBuffer(t.rotations);
 }
 
 }  // namespace gtbench

@@ -35,7 +35,7 @@ ErrorStats ComputeErrorStats(std::span<const double> errors) {
 
   std::vector<double> sorted;
   sorted.reserve(errors.size());
-  internal::AdviseHugePages(sorted);  // a fresh copy: see fresh_memory.h
+  internal::AdviseFreshBuffer(sorted);  // a fresh copy: see fresh_memory.h
   sorted.assign(errors.begin(), errors.end());
   const size_t mid = sorted.size() / 2;
   std::nth_element(sorted.begin(), sorted.begin() + mid, sorted.end());

@@ -71,7 +71,7 @@ void Finish(ErrorSeries* series) { series->stats = ComputeErrorStats(series->err
 template <typename T>
 void ResizeFresh(std::vector<T>& v, size_t n) {
   v.reserve(n);
-  internal::AdviseHugePages(v);
+  internal::AdviseFreshBuffer(v);
   v.resize(n);
 }
 

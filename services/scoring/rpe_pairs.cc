@@ -36,11 +36,11 @@ Pairs PairsByIndex(size_t n, size_t delta, bool all_pairs) {
   if (delta >= n) return pairs;
   if (all_pairs) {
     pairs.reserve(n - delta);
-    internal::AdviseHugePages(pairs);
+    internal::AdviseFreshBuffer(pairs);
     for (size_t i = 0; i + delta < n; ++i) pairs.emplace_back(i, i + delta);
   } else {
     pairs.reserve((n - 1) / delta);
-    internal::AdviseHugePages(pairs);
+    internal::AdviseFreshBuffer(pairs);
     for (size_t i = 0; i + delta < n; i += delta) pairs.emplace_back(i, i + delta);
   }
   return pairs;

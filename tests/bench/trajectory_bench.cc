@@ -5,9 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <random>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "common/trajectory/associate.h"
 #include "common/trajectory/formats.h"
@@ -119,33 +122,38 @@ void BM_FullPipeline(benchmark::State& state) {
 }
 
 // A recorded file's lines (TUM fr2/desk ground truth: 4 decimals, ~68 B a
-// line) tiled to n poses, each tile's stamps after the previous tile's: what
-// a 10^6-pose upload of real data costs, rather than of 17-digit doubles.
+// line) tiled to n poses, verbatim but for the whole seconds of each stamp,
+// which grow by the recording's length per tile: what a 10^6-pose upload of
+// real data costs, rather than of 17-digit doubles.
 void BM_ParseTumRecorded(benchmark::State& state) {
   static std::map<size_t, std::string> cache;
   const size_t n = static_cast<size_t>(state.range(0));
   if (!cache.count(n)) {
-    auto tile = ReadTrajectoryFile(
-        GTBENCH_SHARED_DATA_DIR "/trajectories/tum_rgbd/fr2_desk_groundtruth.txt",
-        TrajectoryFormat::kTum, {.allow_repeated_stamps = true});
-    if (!tile.ok()) {
+    std::ifstream in(GTBENCH_SHARED_DATA_DIR "/trajectories/tum_rgbd/fr2_desk_groundtruth.txt");
+    std::vector<std::pair<int64_t, std::string>> lines;  // whole seconds, the rest
+    for (std::string line; std::getline(in, line);) {
+      if (line.empty() || line[0] == '#') continue;
+      const size_t dot = line.find('.');
+      lines.emplace_back(std::stoll(line.substr(0, dot)), line.substr(dot));
+    }
+    if (lines.empty()) {
       state.SkipWithError("../shared/data is absent: no recorded file to tile");
       return;
     }
-    const int64_t period = tile->stamps_ns.back() - tile->stamps_ns.front() + 10'000'000;
-    Trajectory tiled;
-    tiled.Reserve(n, true);
+    const int64_t period = lines.back().first - lines.front().first + 1;
+    std::string text;
     for (size_t i = 0; i < n; ++i) {
-      const size_t k = i % tile->size();
-      tiled.stamps_ns.push_back(tile->stamps_ns[k] + static_cast<int64_t>(i / tile->size()) * period);
-      tiled.positions.push_back(tile->positions[k]);
-      tiled.rotations.push_back(tile->rotations[k]);
+      const auto& [seconds, rest] = lines[i % lines.size()];
+      text += std::to_string(seconds + static_cast<int64_t>(i / lines.size()) * period);
+      text += rest;
+      text += '\n';
     }
-    cache[n] = *FormatTrajectory(tiled, TrajectoryFormat::kTum);
+    cache[n] = std::move(text);
   }
   const std::string& text = cache[n];
   for (auto _ : state) {
-    benchmark::DoNotOptimize(ParseTrajectory(text, TrajectoryFormat::kTum, "recorded", {.allow_repeated_stamps = true}));
+    benchmark::DoNotOptimize(ParseTrajectory(text, TrajectoryFormat::kTum, "recorded",
+                                             {.allow_repeated_stamps = true}));
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));
   state.SetBytesProcessed(state.iterations() * static_cast<int64_t>(text.size()));
