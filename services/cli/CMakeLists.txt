@@ -1,11 +1,15 @@
 # gtbench, the command-line client. The commands are a library (gtb_cli) so
 # that tests can walk the command tree in-process; main.cc alone makes the
 # executable.
-file(GLOB GTB_CLI_SRCS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-list(REMOVE_ITEM GTB_CLI_SRCS ${CMAKE_CURRENT_SOURCE_DIR}/main.cc)
-gtb_library(gtb_cli SOURCES ${GTB_CLI_SRCS}
-  DEPS gtb_scoring_core gtb_protos gtb_server_common gtb_crypto gtb_strings
-       CLI11::CLI11 nlohmann_json::nlohmann_json)
+# gtb_cli: the offline tree (score, and the names of the remote commands);
+# gtb_cli_remote: the commands that talk to a gtbenchd, with gRPC.
+gtb_library(gtb_cli SOURCES commands.cc score_command.cc evaluation_json.cc
+  DEPS gtb_scoring_core gtb_strings CLI11::CLI11 nlohmann_json::nlohmann_json)
+gtb_library(gtb_cli_remote
+  SOURCES benchmark_commands.cc client.cc json_output.cc leaderboard_commands.cc
+          remote_commands.cc remote_common.cc sequence_commands.cc submission_commands.cc
+          token_commands.cc
+  DEPS gtb_cli gtb_protos gtb_server_common gtb_crypto)
 
 # Start-up time is most of what `gtbench --help` or a small `score` costs, and
 # on a VM it is dominated by the dynamic loader: mapping and relocating the
@@ -24,19 +28,29 @@ foreach(lib ${GTB_CLI_STATIC_STATIC_LIBRARIES})
 endforeach()
 list(REMOVE_DUPLICATES GTB_CLI_STATIC_LIBS)
 
-add_executable(gtbench main.cc)
-target_compile_options(gtbench PRIVATE ${GTB_WARNINGS})
-if(GTB_CLI_STATIC_FOUND AND NOT GTBENCH_SANITIZE)
-  target_link_libraries(gtbench PRIVATE
-    gtb_cli gtb_scoring_core gtb_trajectory gtb_text gtb_geometry gtb_strings gtb_protos
-    gtb_server_common gtb_crypto
-    -Wl,-Bstatic -Wl,--start-group ${GTB_CLI_STATIC_LIBS} -Wl,--end-group -Wl,-Bdynamic
-    Threads::Threads)
-  target_link_options(gtbench PRIVATE -no-pie -static-libstdc++ -static-libgcc LINKER:--as-needed)
-else()
-  target_link_libraries(gtbench PRIVATE gtb_cli)
-endif()
+# gtbench (offline, execs gtbench-remote for the server commands) and
+# gtbench-remote, linked alike. From the static archives only what is
+# referenced is taken, so gtbench carries no gRPC, OpenSSL or protobuf code
+# and runs none of their static initialisers.
+function(gtb_cli_executable name main)
+  add_executable(${name} ${main})
+  target_compile_options(${name} PRIVATE ${GTB_WARNINGS})
+  if(GTB_CLI_STATIC_FOUND AND NOT GTBENCH_SANITIZE)
+    target_link_libraries(${name} PRIVATE ${ARGN}
+      -Wl,-Bstatic -Wl,--start-group ${GTB_CLI_STATIC_LIBS} -Wl,--end-group -Wl,-Bdynamic
+      Threads::Threads)
+    target_link_options(${name} PRIVATE -no-pie -static-libstdc++ -static-libgcc LINKER:--as-needed)
+  else()
+    target_link_libraries(${name} PRIVATE ${ARGN})
+  endif()
+endfunction()
+gtb_cli_executable(gtbench main.cc
+  gtb_cli gtb_scoring_core gtb_trajectory gtb_text gtb_geometry gtb_auth gtb_strings)
+gtb_cli_executable(gtbench-remote remote_main.cc
+  gtb_cli_remote gtb_cli gtb_scoring_core gtb_trajectory gtb_text gtb_geometry gtb_auth gtb_strings
+  gtb_protos gtb_server_common gtb_crypto)
+add_dependencies(gtbench gtbench-remote)
 
 gtb_test(gtbench_cli_tests
   SOURCES ${PROJECT_SOURCE_DIR}/tests/services/cli/cli_commands_test.cc
-  DEPS gtb_cli)
+  DEPS gtb_cli_remote)

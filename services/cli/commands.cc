@@ -1,11 +1,12 @@
 #include "services/cli/commands.h"
 
-#include "services/cli/remote_commands.h"
+#include "services/cli/remote_command_names.h"
 #include "services/cli/score_command.h"
 
 namespace gtbench::cli {
+namespace {
 
-void AddCommands(CLI::App& app, int* exit_code, const CommandFilter& wanted) {
+void AddTopLevelHelp(CLI::App& app) {
   app.require_subcommand(1);
   app.footer(
       "Environment (remote commands):\n"
@@ -19,8 +20,23 @@ void AddCommands(CLI::App& app, int* exit_code, const CommandFilter& wanted) {
       "  4  server refused the call or is unreachable\n"
       "\n"
       "Every command takes --json; --help on any command lists its flags.");
+}
+
+}  // namespace
+
+const char* const kAppDescription =
+    "gtbench: score trajectories offline, or talk to a gtbenchd\n"
+    "  (also: gtbench register pair ... and gtbench fuse ...: see their --help)";
+
+void AddCommandTree(CLI::App& app, int* exit_code, const CommandFilter& wanted,
+                    RemoteCommandsAdder add_remote) {
+  AddTopLevelHelp(app);
   AddScoreCommand(app, exit_code, wanted("score"));
-  AddRemoteCommands(app, exit_code, wanted);
+  add_remote(app, exit_code, wanted);
+}
+
+void AddRemoteCommandNames(CLI::App& app, int*, const CommandFilter&) {
+  for (const auto& command : kRemoteCommandNames) app.add_subcommand(command.name, command.help);
 }
 
 std::string_view SelectedCommand(int argc, const char* const* argv) {

@@ -2,8 +2,9 @@
 // to a gtbenchd. Exit codes: services/cli/exit_codes.h.
 //
 // `gtbench register ...` and `gtbench fuse ...` run the gtbench-register and
-// gtbench-fuse binaries beside this one (as git runs git-<command>), so the
-// client never loads PCL or the smoother and starts in a few ms.
+// gtbench-fuse binaries beside this one (as git runs git-<command>), and the
+// commands that talk to a server run gtbench-remote, so this binary loads
+// neither PCL, the smoother nor gRPC, and starts in a few ms.
 #include <unistd.h>
 
 #include <climits>
@@ -17,25 +18,26 @@
 
 #include "services/cli/commands.h"
 #include "services/cli/exit_codes.h"
+#include "services/cli/remote_command_names.h"
 
 namespace {
 
-// Replaces this process with gtbench-<command>; returns only on failure.
-int RunHelperBinary(const std::string& command, int argc, char** argv) {
+// Replaces this process with gtbench-<helper>, passing argv from `first` on;
+// returns only on failure.
+int RunHelperBinary(const std::string& helper, int first, int argc, char** argv) {
   char self[PATH_MAX] = {0};
   const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
   const std::filesystem::path dir =
       n > 0 ? std::filesystem::path(std::string(self, static_cast<size_t>(n))).parent_path()
             : std::filesystem::path(".");
-  const std::string binary = (dir / ("gtbench-" + command)).string();
+  const std::string binary = (dir / ("gtbench-" + helper)).string();
   std::vector<char*> args;
-  std::string argv0 = "gtbench " + command;
+  std::string argv0 = first == 2 ? "gtbench " + helper : "gtbench";
   args.push_back(argv0.data());
-  for (int i = 2; i < argc; ++i) args.push_back(argv[i]);
+  for (int i = first; i < argc; ++i) args.push_back(argv[i]);
   args.push_back(nullptr);
   ::execv(binary.c_str(), args.data());
-  std::cerr << "gtbench " << command << ": cannot run " << binary << ": " << std::strerror(errno)
-            << "\n";
+  std::cerr << "gtbench: cannot run " << binary << ": " << std::strerror(errno) << "\n";
   return gtbench::cli::kExitUsage;
 }
 
@@ -43,14 +45,15 @@ int RunHelperBinary(const std::string& command, int argc, char** argv) {
 
 int main(int argc, char** argv) {
   if (argc >= 2 && (std::strcmp(argv[1], "register") == 0 || std::strcmp(argv[1], "fuse") == 0)) {
-    return RunHelperBinary(argv[1], argc, argv);
+    return RunHelperBinary(argv[1], 2, argc, argv);
   }
-  CLI::App app{"gtbench: score trajectories offline, or talk to a gtbenchd\n"
-               "  (also: gtbench register pair ... and gtbench fuse ...: see their --help)"};
-  int exit_code = gtbench::cli::kExitOk;
   const std::string_view command = gtbench::cli::SelectedCommand(argc, argv);
-  gtbench::cli::AddCommands(app, &exit_code,
-                            [command](std::string_view name) { return name == command; });
+  if (gtbench::cli::IsRemoteCommand(command)) return RunHelperBinary("remote", 1, argc, argv);
+  CLI::App app{gtbench::cli::kAppDescription};
+  int exit_code = gtbench::cli::kExitOk;
+  gtbench::cli::AddCommandTree(app, &exit_code,
+                               [command](std::string_view name) { return name == command; },
+                               gtbench::cli::AddRemoteCommandNames);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

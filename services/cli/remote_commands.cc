@@ -1,7 +1,9 @@
 #include "services/cli/remote_commands.h"
 
+#include <iterator>
 #include <memory>
 
+#include "services/cli/remote_command_names.h"
 #include "services/cli/remote_common.h"
 
 namespace gtbench::cli {
@@ -162,27 +164,19 @@ void BuildToken(CLI::App* token, const Builder& b) {
   b.On(whoami, TokenWhoami, "print {\"owner\", \"role\", \"token\"}");
 }
 
-struct TopCommand {
-  const char* name;
-  const char* help;
-  void (*build)(CLI::App*, const Builder&);
+// In kRemoteCommandNames' order.
+constexpr void (*kBuilders[])(CLI::App*, const Builder&) = {
+    BuildBenchmark, BuildSequence, BuildSubmit, BuildSubmission, BuildLeaderboard, BuildToken,
 };
-constexpr TopCommand kCommands[] = {
-    {"benchmark", "create, inspect, close and open benchmarks", BuildBenchmark},
-    {"sequence", "ground-truth sequences", BuildSequence},
-    {"submit", "submit a method's trajectories to a benchmark", BuildSubmit},
-    {"submission", "inspect submissions", BuildSubmission},
-    {"leaderboard", "a benchmark's ranking", BuildLeaderboard},
-    {"token", "access tokens", BuildToken},
-};
+static_assert(std::size(kBuilders) == std::size(kRemoteCommandNames));
 
 }  // namespace
 
 void AddRemoteCommands(CLI::App& app, int* exit_code, const CommandFilter& wanted) {
   const Builder builder{std::make_shared<Flags>(), exit_code};
-  for (const TopCommand& command : kCommands) {
-    CLI::App* sub = app.add_subcommand(command.name, command.help);
-    if (wanted(command.name)) command.build(sub, builder);
+  for (size_t i = 0; i < std::size(kRemoteCommandNames); ++i) {
+    CLI::App* sub = app.add_subcommand(kRemoteCommandNames[i].name, kRemoteCommandNames[i].help);
+    if (wanted(kRemoteCommandNames[i].name)) kBuilders[i](sub, builder);
   }
 }
 

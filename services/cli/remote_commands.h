@@ -7,13 +7,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include "services/cli/commands.h"
+
 namespace gtbench::cli {
 
-// Which top-level commands to build in full (options, subcommands,
-// callbacks); the others get only their name and one-line help, enough for
-// `gtbench --help`. Building only the command that runs keeps start-up short.
-using CommandFilter = std::function<bool(std::string_view name)>;
-
+// Each remote command (remote_command_names.h), built in full when `wanted`.
 void AddRemoteCommands(CLI::App& app, int* exit_code, const CommandFilter& wanted);
 
 }  // namespace gtbench::cli

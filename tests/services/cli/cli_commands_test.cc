@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "services/cli/commands.h"
+#include "services/cli/remote_commands.h"
 #include "services/cli/json_output.h"
 #include "services/cli/remote_common.h"
 #include "services/cli/evaluation_json.h"
@@ -27,7 +28,7 @@ void CollectLeaves(CLI::App* app, const std::string& path, std::vector<std::pair
 class CommandTree : public ::testing::Test {
  protected:
   void SetUp() override {
-    AddCommands(app_, &exit_code_, [](std::string_view) { return true; });
+    AddCommandTree(app_, &exit_code_, [](std::string_view) { return true; }, AddRemoteCommands);
     CollectLeaves(&app_, "", &leaves_);
   }
   CLI::App app_{"gtbench"};
