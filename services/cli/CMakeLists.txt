@@ -1,8 +1,8 @@
-# gtbench, the command-line client. The commands are a library (gtb_cli) so
-# that tests can walk the command tree in-process; main.cc alone makes the
-# executable.
-# gtb_cli: the offline tree (score, and the names of the remote commands);
-# gtb_cli_remote: the commands that talk to a gtbenchd, with gRPC.
+# gtbench, the command-line client. The commands are libraries so that tests
+# can walk the command tree in-process: gtb_cli, the offline tree (score, and
+# the names of the remote commands); gtb_cli_remote, the commands that talk
+# to a gtbenchd, with gRPC. main.cc makes gtbench, remote_main.cc
+# gtbench-remote.
 gtb_library(gtb_cli SOURCES commands.cc score_command.cc evaluation_json.cc
   DEPS gtb_scoring_core gtb_strings CLI11::CLI11 nlohmann_json::nlohmann_json)
 gtb_library(gtb_cli_remote
