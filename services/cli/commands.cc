@@ -1,5 +1,6 @@
 #include "services/cli/commands.h"
 
+#include "services/cli/exit_codes.h"
 #include "services/cli/remote_command_names.h"
 #include "services/cli/score_command.h"
 
@@ -24,9 +25,21 @@ void AddTopLevelHelp(CLI::App& app) {
 
 }  // namespace
 
-const char* const kAppDescription =
-    "gtbench: score trajectories offline, or talk to a gtbenchd\n"
-    "  (also: gtbench register pair ... and gtbench fuse ...: see their --help)";
+int RunCommandLine(int argc, const char* const* argv, RemoteCommandsAdder add_remote) {
+  CLI::App app{"gtbench: score trajectories offline, or talk to a gtbenchd\n"
+               "  (also: gtbench register pair ... and gtbench fuse ...: see their --help)"};
+  app.name("gtbench");
+  int exit_code = kExitOk;
+  const std::string_view command = SelectedCommand(argc, argv);
+  AddCommandTree(app, &exit_code, [command](std::string_view name) { return name == command; },
+                 add_remote);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kExitOk : kExitUsage;
+  }
+  return exit_code;
+}
 
 void AddCommandTree(CLI::App& app, int* exit_code, const CommandFilter& wanted,
                     RemoteCommandsAdder add_remote) {

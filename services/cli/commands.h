@@ -32,7 +32,8 @@ void AddRemoteCommandNames(CLI::App& app, int* exit_code, const CommandFilter& w
 // '-'), or "" when there is none: the one command main() needs to build.
 std::string_view SelectedCommand(int argc, const char* const* argv);
 
-// "gtbench: score trajectories offline, ...": the top-level description.
-extern const char* const kAppDescription;
+// Builds the tree for the command argv names (the others by name only),
+// parses argv and runs it: the process's exit code (services/cli/exit_codes.h).
+int RunCommandLine(int argc, const char* const* argv, RemoteCommandsAdder add_remote);
 
 }  // namespace gtbench::cli

@@ -14,7 +14,6 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 
 #include "services/cli/commands.h"
 #include "services/cli/exit_codes.h"
@@ -49,16 +48,5 @@ int main(int argc, char** argv) {
   }
   const std::string_view command = gtbench::cli::SelectedCommand(argc, argv);
   if (gtbench::cli::IsRemoteCommand(command)) return RunHelperBinary("remote", 1, argc, argv);
-  CLI::App app{gtbench::cli::kAppDescription};
-  int exit_code = gtbench::cli::kExitOk;
-  gtbench::cli::AddCommandTree(app, &exit_code,
-                               [command](std::string_view name) { return name == command; },
-                               gtbench::cli::AddRemoteCommandNames);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    const int rc = app.exit(e);
-    return rc == 0 ? gtbench::cli::kExitOk : gtbench::cli::kExitUsage;
-  }
-  return exit_code;
+  return gtbench::cli::RunCommandLine(argc, argv, gtbench::cli::AddRemoteCommandNames);
 }
