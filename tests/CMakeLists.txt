@@ -7,9 +7,11 @@ file(GLOB GTB_UNIT_TESTS CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/common/auth/*_test.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/common/strings/*_test.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/common/server/*_test.cc
+  ${CMAKE_CURRENT_SOURCE_DIR}/common/operations/*_test.cc
   ${CMAKE_CURRENT_SOURCE_DIR}/services/scoring/*_test.cc)
 gtb_test(gtbench_unit_tests SOURCES ${GTB_UNIT_TESTS}
-  DEPS gtb_scoring_store gtb_auth_store gtb_protos gtb_server_common nlohmann_json::nlohmann_json)
+  DEPS gtb_scoring_store gtb_auth_store gtb_protos gtb_server_common gtb_operations
+       nlohmann_json::nlohmann_json)
 
 file(GLOB GTB_INTEGRATION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cc)
 if(GTBENCH_BUILD_TESTS AND GTB_INTEGRATION_TESTS)

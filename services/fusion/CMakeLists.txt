@@ -23,3 +23,5 @@ endif()
 add_executable(gtbench-fuse fuse_main.cc)
 target_compile_options(gtbench-fuse PRIVATE ${GTB_WARNINGS})
 target_link_libraries(gtbench-fuse PRIVATE gtb_fusion CLI11::CLI11)
+
+add_subdirectory(service)

@@ -37,6 +37,17 @@ nlohmann::json StatsJson(const ValidationStats& s) {
 
 }  // namespace
 
+Trajectory FusedTrajectory(const FuseOutput& output) {
+  Trajectory trajectory;
+  trajectory.Reserve(output.poses.size(), /*with_stamps=*/true);
+  for (size_t i = 0; i < output.poses.size(); ++i) {
+    trajectory.stamps_ns.push_back(output.stamps_ns[i]);
+    trajectory.positions.push_back(output.poses[i].t);
+    trajectory.rotations.push_back(output.poses[i].R);
+  }
+  return trajectory;
+}
+
 std::string FormatCovarianceCsv(const FuseOutput& output) {
   const int d = output.covariance_dim;
   std::string out = "t";
@@ -92,13 +103,7 @@ absl::StatusOr<FuseResult> RunFuse(const FuseOptions& options) {
   FuseResult result;
   GTB_ASSIGN_OR_RETURN(result.output, FuseSources(inputs, settings));
 
-  Trajectory trajectory;
-  trajectory.Reserve(result.output.poses.size(), /*with_stamps=*/true);
-  for (size_t i = 0; i < result.output.poses.size(); ++i) {
-    trajectory.stamps_ns.push_back(result.output.stamps_ns[i]);
-    trajectory.positions.push_back(result.output.poses[i].t);
-    trajectory.rotations.push_back(result.output.poses[i].R);
-  }
+  const Trajectory trajectory = FusedTrajectory(result.output);
   result.trajectory_path = options.out_file;
   result.covariance_path = options.out_file + ".cov.csv";
   GTB_RETURN_IF_ERROR(WriteTrajectoryFile(result.trajectory_path, trajectory, TrajectoryFormat::kTum));

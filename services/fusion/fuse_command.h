@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/fusion/clock_estimation.h"
+#include "common/trajectory/trajectory.h"
 #include "services/fusion/fuse.h"
 
 namespace gtbench::fusion {
@@ -47,6 +48,9 @@ absl::StatusOr<FuseResult> RunFuse(const FuseOptions& options);
 // validation objects hold count, linear_mean_mm, linear_std_mm,
 // angular_mean_deg, angular_std_deg.
 std::string FuseReportJson(const FuseResult& result);
+
+// The fused poses as a trajectory (stamps exact).
+Trajectory FusedTrajectory(const FuseOutput& output);
 
 // The covariance file: header `t,c11,...` then one row per pose, t in int64 ns.
 std::string FormatCovarianceCsv(const FuseOutput& output);

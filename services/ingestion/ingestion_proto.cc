@@ -80,16 +80,23 @@ absl::Status CheckPlanarScan(const v1::PlanarScanPayload& s, std::string_view wh
 
 absl::Status CheckPrism(const v1::PrismPayload& p, std::string_view where) {
   GTB_RETURN_IF_ERROR(CheckText(p.target(), StrCat(where, ": target"), {64, true, false}));
-  if (!Finite(p.hz_rad()) || !Finite(p.v_rad())) return Bad(where, "angles must be finite");
   if (!(std::isnan(p.slope_distance_m()) ||
         (Finite(p.slope_distance_m()) && p.slope_distance_m() >= 0))) {
     return Bad(where, "slope_distance_m must be NaN (angles only) or a finite distance >= 0");
   }
+  if (p.has_coordinates()) {
+    // A coordinate reading (TMC_GetCoordinate) comes without polar values.
+    if (!Finite(p.e_m()) || !Finite(p.n_m()) || !Finite(p.h_m())) {
+      return Bad(where, "coordinates must be finite");
+    }
+    if (std::isinf(p.hz_rad()) || std::isinf(p.v_rad())) {
+      return Bad(where, "angles must be finite or NaN (none) beside coordinates");
+    }
+    return absl::OkStatus();
+  }
+  if (!Finite(p.hz_rad()) || !Finite(p.v_rad())) return Bad(where, "angles must be finite");
   if (!p.angles_only() && std::isnan(p.slope_distance_m())) {
     return Bad(where, "a reading with a distance needs slope_distance_m (or angles_only)");
-  }
-  if (p.has_coordinates() && (!Finite(p.e_m()) || !Finite(p.n_m()) || !Finite(p.h_m()))) {
-    return Bad(where, "coordinates must be finite");
   }
   return absl::OkStatus();
 }

@@ -1,4 +1,4 @@
-// gtbenchd: the gtbench server (ingestion, scoring, leaderboards) on one port. Embedded
+// gtbenchd: the gtbench server (ingestion, fusion, scoring, leaderboards) on one port. Embedded
 // SQLite + blob folder under --data-dir by default; with --database
 // postgresql://... several gtbenchd (API replicas with --workers 0, worker
 // replicas) share one database and one --blob-dir. Flags and wiring only.
@@ -24,10 +24,13 @@
 
 #include "common/auth/auth_service.h"
 #include "common/auth/token.h"
+#include "common/operations/operation_runner.h"
+#include "common/operations/operations_service.h"
 #include "common/storage/dir_lock.h"
 #include "common/storage/sql/notifier.h"
 #include "common/server/transport.h"
 #include "common/time/clock.h"
+#include "services/fusion/service/fusion_service.h"
 #include "services/ingestion/ingestion_service.h"
 #include "services/portal/demo.h"
 #include "services/portal/demo_rig.h"
@@ -141,6 +144,10 @@ int main(int argc, char** argv) {
   app.add_option("--debug-hold-job-ms", hold_ms,
                  "testing only: hold each claimed job this long before scoring it")
       ->group("");
+  int hold_operation_ms = 0;
+  app.add_option("--debug-hold-operation-ms", hold_operation_ms,
+                 "testing only: hold each claimed operation this long before running it")
+      ->group("");
   app.add_option("--tls-cert", transport.tls_cert_path, "PEM certificate chain (enables TLS)");
   app.add_option("--tls-key", transport.tls_key_path, "PEM private key");
   app.add_option("--tls-client-ca", transport.tls_client_ca_path,
@@ -229,6 +236,11 @@ int main(int argc, char** argv) {
     std::cerr << "gtbenchd: " << ingestion_store.status().message() << "\n";
     return 1;
   }
+  auto operation_store = gtbench::OperationStore::Open((*store)->pool());
+  if (!operation_store.ok()) {
+    std::cerr << "gtbenchd: " << operation_store.status().message() << "\n";
+    return 1;
+  }
   auto curator = EnsureCurator(**auth_store, data_dir);
   if (!curator.ok()) {
     std::cerr << "gtbenchd: " << curator.status().message() << "\n";
@@ -241,6 +253,9 @@ int main(int argc, char** argv) {
     if (auto requeued = (*store)->RequeueRunning(gtbench::NowNs());
         requeued.ok() && *requeued > 0) {
       spdlog::info("resumed {} submission(s) left running by the last stop", *requeued);
+    }
+    if (auto requeued = operation_store->RequeueRunning(); requeued.ok() && *requeued > 0) {
+      spdlog::info("resumed {} operation(s) left running by the last stop", *requeued);
     }
   }
   // Blobs a crash left unnamed by any row. Alone on the data, nothing is in
@@ -291,6 +306,19 @@ int main(int argc, char** argv) {
   gtbench::ScoringServiceImpl service(**store, pool, feed, **auth_store, authenticator,
                                       service_options);
   gtbench::ingestion::IngestionServiceImpl ingestion(**ingestion_store, authenticator);
+  gtbench::OperationRunnerOptions runner_options;
+  runner_options.threads = workers > 0 ? 1 : 0;
+  runner_options.poll_interval = std::chrono::milliseconds(poll_ms);
+  runner_options.hold = std::chrono::milliseconds(hold_operation_ms);
+  gtbench::OperationRunner runner(*operation_store, runner_options);
+  gtbench::fusion::FusionJobDeps fusion_deps{**ingestion_store, **store, [&] {
+                                               pool.Wake();
+                                               feed.Notify();
+                                             }};
+  runner.Register(std::string(gtbench::fusion::kFusionOperationKind),
+                  gtbench::fusion::MakeFusionHandler(fusion_deps));
+  gtbench::OperationsServiceImpl operations(*operation_store, authenticator);
+  gtbench::fusion::FusionServiceImpl fusion(fusion_deps, *operation_store, runner, authenticator);
 
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -303,6 +331,8 @@ int main(int argc, char** argv) {
   builder.RegisterService(&auth_service);
   builder.RegisterService(&service);
   builder.RegisterService(&ingestion);
+  builder.RegisterService(&operations);
+  builder.RegisterService(&fusion);
   // Every call is authenticated once, there, before its handler runs.
   authenticator.InstallOn(builder);
   // Uploads arrive in chunks; 16 MiB leaves room for a generous chunk size.
@@ -314,6 +344,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   pool.Start(workers);
+  runner.Start();
   server->GetHealthCheckService()->SetServingStatus(true);
   if (demo) {
     const auto rig_dir = std::filesystem::path(data_dir) / "demo" / "rig";
@@ -337,6 +368,7 @@ int main(int argc, char** argv) {
   service.BeginShutdown();
   server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(10));
   spdlog::info("server stopped; stopping workers");
+  runner.Stop();
   pool.Stop();
   if (auto status = (*store)->Close(); !status.ok()) {
     std::cerr << "gtbenchd: closing the database: " << status.message() << "\n";

@@ -27,6 +27,7 @@
 #include "drivers/nmea/nmea.h"
 #include "gtbench/v1/auth.grpc.pb.h"
 #include "gtbench/v1/ingestion.grpc.pb.h"
+#include "tests/integration/gateway_process.h"
 #include "tests/integration/harness.h"
 #include "tests/integration/ingestion_reads.h"
 #include "tests/integration/tcp_proxy.h"
@@ -37,40 +38,6 @@ namespace {
 
 using std::chrono::milliseconds;
 using std::chrono::seconds;
-
-class GatewayProcess {
- public:
-  GatewayProcess(const std::filesystem::path& config, const std::filesystem::path& log,
-                 bool once) {
-    std::vector<std::string> argv = {(BinDir() / "gtbench-gateway").string(), "run", "--config",
-                                     config.string(), "--progress-ms", "200"};
-    if (once) argv.push_back("--once");
-    pid_ = Spawn(argv, log, log, {});
-  }
-  ~GatewayProcess() { Kill(); }
-  void Kill() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    ::waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-  // The exit code, or -1 when it did not exit within `limit`.
-  int Wait(seconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (::waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-      }
-      std::this_thread::sleep_for(milliseconds(50));
-    }
-    return -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
 
 class GatewayTest : public ::testing::Test {
  protected:

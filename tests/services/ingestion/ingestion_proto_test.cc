@@ -103,6 +103,23 @@ TEST(CheckPayloadTest, PrismGnssAndTvsBounds) {
   EXPECT_TRUE(CheckPayload(a, StreamKind::kPrism, "w").ok());
   a.mutable_prism()->set_target("p\x1b");
   EXPECT_FALSE(CheckPayload(a, StreamKind::kPrism, "w").ok());
+  // A coordinate reading as the gateway makes it from TMC_GetCoordinate:
+  // E, N, H and no polar values.
+  v1::Acquisition c;
+  c.mutable_prism()->set_target("p1");
+  c.mutable_prism()->set_hz_rad(kNaN);
+  c.mutable_prism()->set_v_rad(kNaN);
+  c.mutable_prism()->set_slope_distance_m(kNaN);
+  c.mutable_prism()->set_has_coordinates(true);
+  c.mutable_prism()->set_e_m(10);
+  c.mutable_prism()->set_n_m(20);
+  c.mutable_prism()->set_h_m(1);
+  EXPECT_TRUE(CheckPayload(c, StreamKind::kPrism, "w").ok());
+  c.mutable_prism()->set_n_m(kNaN);
+  EXPECT_FALSE(CheckPayload(c, StreamKind::kPrism, "w").ok());
+  c.mutable_prism()->set_n_m(20);
+  c.mutable_prism()->set_hz_rad(std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(CheckPayload(c, StreamKind::kPrism, "w").ok());
 
   v1::Acquisition g;
   g.mutable_gnss()->set_latitude_rad(0.8);

@@ -1,0 +1,229 @@
+// Acquisitions to smoother sources: the clock mappings, the fixed-axes to
+// body-frame covariance turn, wheel counters that wrap, prism positions
+// from polar readings, triplets from three prism streams (with a swapped
+// label corrected and a bad triplet rejected), and the refusals.
+#include "services/fusion/service/stream_sources.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+namespace gtbench::fusion {
+namespace {
+
+v1::Acquisition At(int64_t device_ns, int64_t receive_ns, uint64_t seq = 1) {
+  v1::Acquisition a;
+  a.set_device_time_ns(device_ns);
+  a.set_receive_time_ns(receive_ns);
+  a.set_sequence_number(seq);
+  return a;
+}
+
+v1::FusionSource Named(const std::string& stream) {
+  v1::FusionSource source;
+  source.set_stream(stream);
+  return source;
+}
+
+TEST(StreamSourcesTest, ClockMappingsFitReceiveOrTakeAStampAsIs) {
+  // Receive = device + 2 s + 100 ppm drift.
+  std::vector<v1::Acquisition> rows;
+  for (int i = 0; i < 50; ++i) {
+    const int64_t device = int64_t{1'000'000'000} * i;
+    rows.push_back(At(device, device + 2'000'000'000 + device / 10'000));
+  }
+  v1::FusionSource source = Named("datasets/d/streams/s");
+  auto fitted = MapClock(source, rows);
+  ASSERT_TRUE(fitted.ok()) << fitted.status();
+  EXPECT_NEAR(fitted->drift_ppm, 100, 1e-3);
+  EXPECT_NEAR(static_cast<double>(fitted->ToReferenceNs(10'000'000'000)), 10'000'000'000 + 2e9 + 1e6, 2);
+
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  source.set_latency_ns(5'000'000);
+  auto device = MapClock(source, rows);
+  ASSERT_TRUE(device.ok());
+  EXPECT_EQ(device->ToReferenceNs(7), 7 - 5'000'000);
+  EXPECT_EQ(RowStamp(source, rows[3]), rows[3].device_time_ns());
+  source.set_clock(v1::CLOCK_MAPPING_RECEIVE);
+  EXPECT_EQ(RowStamp(source, rows[3]), rows[3].receive_time_ns());
+
+  // A device without a clock cannot be fitted: the error says which stream.
+  source.set_clock(v1::CLOCK_MAPPING_FIT_RECEIVE);
+  std::vector<v1::Acquisition> clockless = {At(0, 5), At(0, 9)};
+  auto refused = MapClock(source, clockless);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("datasets/d/streams/s"), std::string::npos);
+  source.set_latency_ns(-1);
+  EXPECT_FALSE(MapClock(source, rows).ok());
+}
+
+TEST(StreamSourcesTest, APoseCovarianceInFixedAxesIsTurnedIntoTheBodyFrame) {
+  // Heading 90 deg; position std 1 cm along world x, 3 cm along world y.
+  v1::Acquisition a = At(1, 1);
+  v1::Pose* pose = a.mutable_pose()->mutable_pose();
+  pose->set_qw(std::cos(M_PI / 4));
+  pose->set_qz(std::sin(M_PI / 4));
+  for (int r = 0; r < 6; ++r) {
+    for (int c = 0; c < 6; ++c) {
+      const double value = r != c ? 0 : r == 0 ? 1e-4 : r == 1 ? 9e-4 : 1e-6;
+      a.mutable_pose()->mutable_covariance()->add_values(value);
+    }
+  }
+  v1::FusionSource source = Named("s");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  std::vector<v1::Acquisition> rows = {a};
+  auto out = Pose6Source(source, rows);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->rows.size(), 1u);
+  // The body x axis is world y: its variance is world y's.
+  EXPECT_NEAR(out->rows[0].covariance(0, 0), 9e-4, 1e-12);
+  EXPECT_NEAR(out->rows[0].covariance(1, 1), 1e-4, 1e-12);
+
+  // No covariance and no default: refused, naming the acquisition.
+  a.mutable_pose()->clear_covariance();
+  a.set_sequence_number(42);
+  rows = {a};
+  auto refused = Pose6Source(source, rows);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("sequence number 42"), std::string::npos);
+  for (int k = 0; k < 36; ++k) source.mutable_default_covariance()->add_values(k % 7 == 0 ? 1e-4 : 0);
+  EXPECT_TRUE(Pose6Source(source, rows).ok());
+  source.mutable_default_covariance()->set_values(1, std::nan(""));
+  EXPECT_FALSE(Pose6Source(source, rows).ok());
+}
+
+TEST(StreamSourcesTest, Pose3RowsWrapThetaAndRefuseAsymmetricCovariances) {
+  v1::Acquisition a = At(1, 1);
+  a.mutable_planar_pose()->set_theta_rad(3 * M_PI / 2);
+  for (double v : {1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 1e-4}) {
+    a.mutable_planar_pose()->mutable_covariance()->add_values(v);
+  }
+  v1::Acquisition b = a;
+  b.set_device_time_ns(1);  // same stamp (another gateway): dropped
+  v1::FusionSource source = Named("s");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  std::vector<v1::Acquisition> rows = {a, b};
+  auto out = Pose3Source(source, rows);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->rows.size(), 1u);
+  EXPECT_NEAR(out->rows[0].theta, -M_PI / 2, 1e-12);
+  a.mutable_planar_pose()->mutable_covariance()->set_values(1, 5e-5);
+  rows = {a};
+  EXPECT_FALSE(Pose3Source(source, rows).ok());
+}
+
+TEST(StreamSourcesTest, WheelCountersThatWrapBecomeCumulativeTicks) {
+  v1::FusionSource source = Named("s");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  std::vector<v1::Acquisition> rows;
+  const uint32_t starts[] = {4294967000u, 4294967290u, 100u, 600u};
+  for (int i = 0; i < 4; ++i) {
+    v1::Acquisition a = At(i * 10'000'000, 0);
+    a.mutable_odometry()->set_left_count(starts[i]);
+    a.mutable_odometry()->set_right_count(1000 + i);
+    rows.push_back(a);
+  }
+  EXPECT_FALSE(WheelStreamSource(source, rows).ok());  // no wheel geometry
+  source.mutable_wheels()->set_wheel_diameter_m(0.2);
+  source.mutable_wheels()->set_wheel_base_m(0.5);
+  source.mutable_wheels()->set_ticks_per_revolution(4096);
+  auto out = WheelStreamSource(source, rows);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->rows.size(), 4u);
+  EXPECT_EQ(out->rows[2].left_ticks - out->rows[1].left_ticks, 100 + 6);  // across the wrap
+  EXPECT_EQ(out->rows[3].left_ticks - out->rows[0].left_ticks, 600 + 296);
+  // A 12-bit encoder: counts above 4095 are refused.
+  source.mutable_wheels()->set_counter_bits(12);
+  EXPECT_EQ(WheelStreamSource(source, rows).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(StreamSourcesTest, APolarPrismReadingIsPlacedInTheStationFrame) {
+  v1::PrismPayload p;
+  p.set_hz_rad(M_PI / 2);  // east
+  p.set_v_rad(M_PI / 2);   // horizontal
+  p.set_slope_distance_m(10);
+  auto east = PrismPosition(p);
+  ASSERT_TRUE(east);
+  EXPECT_NEAR(east->x(), 10, 1e-12);
+  EXPECT_NEAR(east->y(), 0, 1e-12);
+  EXPECT_NEAR(east->z(), 0, 1e-12);
+  p.set_hz_rad(0);  // north, 30 deg above the horizon
+  p.set_v_rad(M_PI / 3);
+  auto north = PrismPosition(p);
+  ASSERT_TRUE(north);
+  EXPECT_NEAR(north->y(), 10 * std::sin(M_PI / 3), 1e-12);
+  EXPECT_NEAR(north->z(), 5, 1e-12);
+  p.set_angles_only(true);
+  EXPECT_FALSE(PrismPosition(p));
+  p.set_angles_only(false);
+  p.set_slope_distance_m(std::nan(""));
+  EXPECT_FALSE(PrismPosition(p));
+}
+
+// The ETH rig's triangle, placed so the prism frame is the identity.
+std::array<Eigen::Vector3d, 3> RigPrisms() {
+  const double d01 = 0.5344, d12 = 0.5035, d20 = 0.4125;
+  const double y = (d01 * d01 - d20 * d20 + d12 * d12) / (2 * d12);
+  std::array<Eigen::Vector3d, 3> p = {Eigen::Vector3d(-std::sqrt(d01 * d01 - y * y), y, 0),
+                                      Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, d12, 0)};
+  const Eigen::Vector3d centroid = (p[0] + p[1] + p[2]) / 3;
+  for (auto& q : p) q -= centroid;
+  return p;
+}
+
+v1::Acquisition Prism(int64_t t, const std::string& target, const Eigen::Vector3d& at) {
+  v1::Acquisition a = At(t, t);
+  a.mutable_prism()->set_target(target);
+  a.mutable_prism()->set_has_coordinates(true);
+  a.mutable_prism()->set_e_m(at.x());
+  a.mutable_prism()->set_n_m(at.y());
+  a.mutable_prism()->set_h_m(at.z());
+  return a;
+}
+
+TEST(StreamSourcesTest, PrismReadingsBecomeTripletPosesWithSwapsCorrectedAndBadOnesRejected) {
+  const auto rig = RigPrisms();
+  const Eigen::Vector3d offset(10, 20, 1);
+  std::vector<v1::Acquisition> rows;
+  for (int k = 0; k < 5; ++k) {
+    const int64_t t = int64_t{1'000'000'000} * k;
+    // Triplet 2 has p1 and p2 labelled the other way round; triplet 3's p0
+    // is 2 cm off (beyond the 3.5 mm tolerance).
+    const std::string n1 = k == 2 ? "p2" : "p1", n2 = k == 2 ? "p1" : "p2";
+    const Eigen::Vector3d bad = k == 3 ? Eigen::Vector3d(0.02, 0, 0) : Eigen::Vector3d::Zero();
+    rows.push_back(Prism(t, "p0", rig[0] + offset + bad));
+    rows.push_back(Prism(t, n1, rig[1] + offset));
+    rows.push_back(Prism(t, n2, rig[2] + offset));
+  }
+  v1::Acquisition failed = Prism(int64_t{6'000'000'000}, "p0", rig[0]);
+  failed.mutable_prism()->set_return_code(1284);  // an instrument error
+  rows.push_back(failed);
+  v1::FusionSource source = Named("prisms");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  auto out = PrismSource(source, rows);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->report.accepted, 3u);
+  EXPECT_EQ(out->report.reordered, 1u);
+  EXPECT_EQ(out->report.rejected_distance, 1u);
+  EXPECT_EQ(out->readings_skipped, 1u);
+  ASSERT_EQ(out->poses.rows.size(), 4u);
+  for (const Pose6Row& row : out->poses.rows) {
+    EXPECT_NEAR((row.T_world_body.t - offset).norm(), 0, 1e-9);
+    EXPECT_NEAR((row.T_world_body.R - Eigen::Matrix3d::Identity()).norm(), 0, 1e-9);
+    EXPECT_GT(row.covariance(0, 0), 0);
+  }
+  // With swaps refused, the swapped triplet is not used.
+  source.mutable_prism_rig()->set_reject_swapped_order(true);
+  auto strict = PrismSource(source, rows);
+  ASSERT_TRUE(strict.ok());
+  EXPECT_EQ(strict->report.rejected_order, 1u);
+  EXPECT_EQ(strict->poses.rows.size(), 3u);
+  // An unknown target is an error naming it.
+  rows.push_back(Prism(int64_t{7'000'000'000}, "p7\x1b[31m", rig[0]));
+  auto refused = PrismSource(source, rows);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("\\x1b"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace gtbench::fusion
