@@ -171,6 +171,11 @@ nlohmann::json ScoreToJson(const v1::Score& s) {
   if (s.has_alignment() && s.alignment().rotation_size() == 9) {
     out["alignment"] = Sim3MessageToJson(s.alignment());
   }
+  // Only when the GT version has covariances (scoring.proto, Score).
+  if (s.has_value_low() && s.has_value_high()) {
+    out["value_low"] = s.value_low();
+    out["value_high"] = s.value_high();
+  }
   return out;
 }
 

@@ -1,6 +1,7 @@
 // leaderboard.
 #include <cstdio>
 #include <iostream>
+#include <map>
 
 #include "absl/strings/str_format.h"
 #include "services/cli/exit_codes.h"
@@ -21,12 +22,32 @@ std::string LeaderboardTable(const v1::Leaderboard& board) {
     out += absl::StrFormat(" %18s", Shown(c.metric()) + (c.primary() ? "*" : "") +
                                         (c.direction() == v1::DIRECTION_HIGHER_IS_BETTER ? "+" : ""));
   }
+  // The primary value's interval under the GT's uncertainty, and the tie
+  // group of the rows the GT cannot tell apart (shown only for groups of two
+  // or more, e.g. "tie 2").
+  bool intervals = false;
+  std::map<int, int> group_sizes;
+  for (const auto& row : board.rows()) {
+    intervals = intervals || row.has_value_low();
+    if (row.tie_group() > 0) ++group_sizes[row.tie_group()];
+  }
+  if (intervals) out += absl::StrFormat("  %-27s %s", "interval (GT uncertainty)", "tie");
   out += "\n";
   for (const auto& row : board.rows()) {
     const std::string rank = row.complete() ? std::to_string(row.rank()) : "-";
     const std::string method = Shown(row.method_name()) + (row.baseline() ? " (baseline)" : "");
     out += absl::StrFormat("%-5s %-36s %-14s", rank, method, Shown(row.submitter()));
     for (double v : row.values()) out += absl::StrFormat(" %18.6g", v);
+    if (intervals) {
+      const std::string interval =
+          row.has_value_low() ? absl::StrFormat("[%.6g, %.6g]", row.value_low(), row.value_high())
+                              : std::string("-");
+      const auto size = group_sizes.find(row.tie_group());
+      const std::string tie = row.tie_group() > 0 && size != group_sizes.end() && size->second > 1
+                                  ? absl::StrFormat("tie %d", row.tie_group())
+                                  : std::string("-");
+      out += absl::StrFormat("  %-27s %s", interval, tie);
+    }
     if (!row.complete()) out += absl::StrFormat("  incomplete: %d missing", row.missing_sequences_size());
     out += "\n";
   }

@@ -66,6 +66,10 @@ void BuildBenchmark(CLI::App* benchmark, const Builder& b) {
      "print the updated benchmark as JSON");
 }
 
+constexpr const char* kCovarianceHelp =
+    "the GT's per-pose covariances, as `gtbench fuse` writes them (<out>.cov.csv); scores "
+    "then carry intervals and the leaderboard marks ties";
+
 void BuildSequence(CLI::App* sequence, const Builder& b) {
   auto& f = b.f;
   sequence->require_subcommand(1);
@@ -77,6 +81,7 @@ void BuildSequence(CLI::App* sequence, const Builder& b) {
   add->add_option("--description", f->description, "what the sequence is");
   add->add_flag("--hidden", f->hidden, "keep the ground truth and per-pose errors on the server");
   add->add_flag("--allow-repeated-stamps", f->allow_repeated_stamps, kRepeatedHelp);
+  add->add_option("--covariance", f->covariance, kCovarianceHelp)->check(CLI::ExistingFile);
   b.On(add, [](const Flags& flags) { return SequenceUpload(flags, false); }, "print the sequence as JSON");
   CLI::App* replace = sequence->add_subcommand("replace-gt", "new ground-truth version; re-scores all (curator)");
   replace->add_option("--benchmark", f->benchmark, "benchmark id")->required();
@@ -84,6 +89,7 @@ void BuildSequence(CLI::App* sequence, const Builder& b) {
   replace->add_option("--gt", f->gt, "ground-truth file")->required()->check(CLI::ExistingFile);
   replace->add_option("--format", f->format, "tum|kitti|euroc|auto")->capture_default_str();
   replace->add_flag("--allow-repeated-stamps", f->allow_repeated_stamps, kRepeatedHelp);
+  replace->add_option("--covariance", f->covariance, kCovarianceHelp)->check(CLI::ExistingFile);
   b.On(replace, [](const Flags& flags) { return SequenceUpload(flags, true); }, "print the sequence as JSON");
   CLI::App* seq_list = sequence->add_subcommand("list", "a benchmark's sequences");
   seq_list->add_option("--benchmark", f->benchmark, "benchmark id")->required();

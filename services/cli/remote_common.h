@@ -37,6 +37,7 @@ struct Flags {
   std::string benchmark, id, display_name, description, primary, row_policy = "best";
   std::vector<std::string> metrics, trajectories, metadata;
   std::string gt, format = "auto", method, paper_url, code_url, name, owner, role = "submitter";
+  std::string covariance;       // sequence add|replace-gt: per-pose covariance CSV
   std::string idempotency_key;  // submit; empty: a random one per invocation
   std::string label;            // token create
   int64_t ttl_seconds = 0;      // token create; 0: never expires

@@ -13,11 +13,40 @@ namespace gtbench::cli {
 namespace {
 
 void PrintSequence(const v1::Sequence& s) {
-  std::printf("%s: ground truth v%lld, %lld poses, %s", s.name().c_str(),
+  std::printf("%s: ground truth v%lld, %lld poses%s, %s", s.name().c_str(),
               static_cast<long long>(s.ground_truth_version()),
-              static_cast<long long>(s.ground_truth_poses()), s.hidden() ? "hidden" : "public");
+              static_cast<long long>(s.ground_truth_poses()),
+              s.ground_truth_has_covariance() ? " with covariances" : "",
+              s.hidden() ? "hidden" : "public");
   if (!s.description().empty()) std::printf(", %s", Shown(s.description()).c_str());
   std::printf("\n");
+}
+
+// StreamFile, then the covariance file (when given) as covariance_chunk
+// parts after the GT's chunks, declared in the header like the GT.
+template <typename Request, typename Writer>
+grpc::Status StreamGroundTruth(Writer& writer, Request message, const std::string& content,
+                               const std::optional<std::string>& covariance) {
+  auto* h = message.mutable_header();
+  h->set_size_bytes(static_cast<int64_t>(content.size()));
+  h->set_sha256(Sha256Hex(content));
+  if (covariance) {
+    h->set_covariance_size_bytes(static_cast<int64_t>(covariance->size()));
+    h->set_covariance_sha256(Sha256Hex(*covariance));
+  }
+  bool ok = writer->Write(message);
+  for (size_t offset = 0; ok && offset < content.size(); offset += kChunkBytes) {
+    message.Clear();
+    message.mutable_chunk()->set_data(content.substr(offset, kChunkBytes));
+    ok = writer->Write(message);
+  }
+  for (size_t offset = 0; ok && covariance && offset < covariance->size(); offset += kChunkBytes) {
+    message.Clear();
+    message.mutable_covariance_chunk()->set_data(covariance->substr(offset, kChunkBytes));
+    ok = writer->Write(message);
+  }
+  writer->WritesDone();
+  return writer->Finish();
 }
 
 }  // namespace
@@ -39,6 +68,16 @@ int SequenceUpload(const Flags& f, bool replace) {
     std::cerr << "gtbench: cannot read " << f.gt << "\n";
     return kExitBadInput;
   }
+  std::optional<std::string> covariance;
+  if (!f.covariance.empty()) {
+    covariance = Slurp(f.covariance);
+    if (!covariance) {
+      std::cerr << "gtbench: cannot read " << f.covariance << "\n";
+      return kExitBadInput;
+    }
+  }
+  const std::string covariance_name =
+      f.covariance.empty() ? "" : std::filesystem::path(f.covariance).filename().string();
   int error = 0;
   auto client = Client::Connect(f.connection, &error);
   if (!client) return error;
@@ -53,8 +92,9 @@ int SequenceUpload(const Flags& f, bool replace) {
     h->set_format(*format);
     h->set_file_name(file_name);
     h->set_allow_repeated_stamps(f.allow_repeated_stamps);
+    h->set_covariance_file_name(covariance_name);
     auto writer = client->scoring().ReplaceGroundTruth(context.get(), &sequence);
-    status = StreamFile(writer, header, *content);
+    status = StreamGroundTruth(writer, header, *content, covariance);
   } else {
     v1::CreateSequenceRequest header;
     auto* h = header.mutable_header();
@@ -65,8 +105,9 @@ int SequenceUpload(const Flags& f, bool replace) {
     h->set_format(*format);
     h->set_file_name(file_name);
     h->set_allow_repeated_stamps(f.allow_repeated_stamps);
+    h->set_covariance_file_name(covariance_name);
     auto writer = client->scoring().CreateSequence(context.get(), &sequence);
-    status = StreamFile(writer, header, *content);
+    status = StreamGroundTruth(writer, header, *content, covariance);
   }
   if (!status.ok()) return ReportRpcError(status);
   if (f.json) PrintJson(sequence);

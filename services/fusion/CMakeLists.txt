@@ -4,7 +4,8 @@
 gtb_library(gtb_fusion
   SOURCES csv_rows.cc frame_calibration.cc fuse.cc fuse_command.cc
           fusion_csv.cc planar_model.cc prism_pose.cc station_chain.cc
-          time_alignment.cc validation.cc clock_estimation.cc
+          time_alignment.cc validation.cc clock_estimation.cc gtlaser.cc
+          gtlaser_background.cc gtlaser_hull_icp.cc gtlaser_scan.cc
   DEPS gtb_lie gtb_stats gtb_trajectory gtb_base Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 

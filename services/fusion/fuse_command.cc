@@ -7,7 +7,6 @@
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
 #include "common/trajectory/formats.h"
-#include "common/text/text_fields.h"
 #include "services/fusion/fusion_csv.h"
 
 namespace gtbench::fusion {
@@ -48,22 +47,8 @@ Trajectory FusedTrajectory(const FuseOutput& output) {
   return trajectory;
 }
 
-std::string FormatCovarianceCsv(const FuseOutput& output) {
-  const int d = output.covariance_dim;
-  std::string out = "t";
-  for (int r = 1; r <= d; ++r) {
-    for (int c = 1; c <= d; ++c) StrAppend(&out, ",c", r, c);
-  }
-  out += '\n';
-  for (size_t i = 0; i < output.stamps_ns.size(); ++i) {
-    StrAppend(&out, output.stamps_ns[i]);
-    for (int k = 0; k < d * d; ++k) {
-      out += ',';
-      text::AppendDouble(output.covariances[i * d * d + k], &out);
-    }
-    out += '\n';
-  }
-  return out;
+PoseCovariances FusedCovariances(const FuseOutput& output) {
+  return PoseCovariances{output.covariance_dim, output.covariances};
 }
 
 absl::StatusOr<FuseResult> RunFuse(const FuseOptions& options) {
@@ -107,7 +92,9 @@ absl::StatusOr<FuseResult> RunFuse(const FuseOptions& options) {
   result.trajectory_path = options.out_file;
   result.covariance_path = options.out_file + ".cov.csv";
   GTB_RETURN_IF_ERROR(WriteTrajectoryFile(result.trajectory_path, trajectory, TrajectoryFormat::kTum));
-  GTB_RETURN_IF_ERROR(WriteText(result.covariance_path, FormatCovarianceCsv(result.output)));
+  GTB_RETURN_IF_ERROR(WriteText(result.covariance_path,
+                                FormatCovarianceCsv(result.output.stamps_ns,
+                                                    FusedCovariances(result.output))));
   return result;
 }
 

@@ -10,6 +10,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/fusion/clock_estimation.h"
+#include "common/trajectory/pose_covariances.h"
 #include "common/trajectory/trajectory.h"
 #include "services/fusion/fuse.h"
 
@@ -52,7 +53,8 @@ std::string FuseReportJson(const FuseResult& result);
 // The fused poses as a trajectory (stamps exact).
 Trajectory FusedTrajectory(const FuseOutput& output);
 
-// The covariance file: header `t,c11,...` then one row per pose, t in int64 ns.
-std::string FormatCovarianceCsv(const FuseOutput& output);
+// The fused covariances in the form GT versions keep them (and the
+// `<out>.cov.csv` file, common/trajectory/pose_covariances.h, is written).
+PoseCovariances FusedCovariances(const FuseOutput& output);
 
 }  // namespace gtbench::fusion

@@ -1,12 +1,14 @@
 #include "services/portal/demo.h"
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 
 #include "common/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "common/time/clock.h"
 #include "common/trajectory/formats.h"
+#include "common/trajectory/pose_covariances.h"
 
 namespace gtbench {
 namespace {
@@ -57,6 +59,25 @@ Trajectory MakeEstimate(const Trajectory& gt, double drift_rad_per_pose, uint32_
   return est;
 }
 
+// What a fusion smoother reports for a mocap-plus-odometry GT: 6-D blocks
+// over (rho, phi), position sigma 3 cm growing to 8 cm mid-way between two
+// fixes (every 300 poses), heading sigma 0.3 degrees. Enough to make methods
+// a few centimetres apart indistinguishable, as the demo leaderboard shows.
+PoseCovariances MakeGroundTruthCovariances(size_t n) {
+  PoseCovariances c;
+  c.dim = 6;
+  c.values.assign(n * 36, 0.0);
+  for (size_t i = 0; i < n; ++i) {
+    const double gap = std::sin(std::numbers::pi * static_cast<double>(i % 300) / 300.0);
+    const double position_m = 0.03 + 0.05 * gap;
+    const double angle_rad = 0.3 * std::numbers::pi / 180;
+    double* block = c.values.data() + i * 36;
+    for (int k = 0; k < 3; ++k) block[k * 7] = position_m * position_m;
+    for (int k = 3; k < 6; ++k) block[k * 7] = angle_rad * angle_rad;
+  }
+  return c;
+}
+
 MetricDefinition Metric(std::string name, MetricKind kind, AlignmentMode mode, double delta,
                         DeltaUnit unit, PoseRelation relation) {
   MetricDefinition m;
@@ -94,7 +115,7 @@ absl::Status SeedDemo(ScoringStore& store, const Principal& curator,
 
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
-  std::vector<std::pair<std::string, Trajectory>> baseline;
+  std::vector<std::pair<std::string, Trajectory>> baseline, close_a, close_b;
   for (const bool figure8 : {false, true}) {
     const std::string id = figure8 ? "figure8" : "loop";
     const Trajectory gt = MakeGroundTruth(figure8, figure8 ? 1500 : 1200);
@@ -104,15 +125,23 @@ absl::Status SeedDemo(ScoringStore& store, const Principal& curator,
     s.description = figure8 ? "hidden figure eight, 150 s" : "public loop, 120 s";
     s.hidden = figure8;
     s.create_time_ns = NowNs();
-    GTB_RETURN_IF_ERROR(store.CreateSequence(s, gt).status());
+    const PoseCovariances covariances = MakeGroundTruthCovariances(gt.size());
+    GTB_RETURN_IF_ERROR(store.CreateSequence(s, gt, covariances).status());
     if (!figure8) {
       GTB_RETURN_IF_ERROR(WriteTrajectoryFile((dir / (id + "_gt.tum")).string(), gt,
                                               TrajectoryFormat::kTum));
+      std::ofstream cov(dir / (id + "_gt.cov.csv"), std::ios::binary | std::ios::trunc);
+      cov << FormatCovarianceCsv(gt.stamps_ns, covariances);
+      if (!cov.flush()) {
+        return absl::InternalError(StrCat("cannot write ", (dir / (id + "_gt.cov.csv")).string()));
+      }
     }
     GTB_RETURN_IF_ERROR(WriteTrajectoryFile((dir / (id + "_est.tum")).string(),
                                             MakeEstimate(gt, 2e-5, figure8 ? 11 : 7),
                                             TrajectoryFormat::kTum));
     baseline.emplace_back(id, MakeEstimate(gt, 8e-5, figure8 ? 5 : 3));
+    close_a.emplace_back(id, MakeEstimate(gt, 1.0e-5, figure8 ? 21 : 23));
+    close_b.emplace_back(id, MakeEstimate(gt, 1.1e-5, figure8 ? 22 : 24));
   }
   Submission s;
   s.benchmark_id = b.id;
@@ -120,7 +149,15 @@ absl::Status SeedDemo(ScoringStore& store, const Principal& curator,
   s.method_name = "dead-reckoning-baseline";
   s.description = "wheel odometry with a heading drift, for comparison";
   s.baseline = true;
-  return store.CreateSubmission(s, baseline, 0, 0, NowNs()).status();
+  GTB_RETURN_IF_ERROR(store.CreateSubmission(s, baseline, 0, 0, NowNs()).status());
+  // Two references whose scores differ by less than the GT's uncertainty:
+  // the leaderboard ranks them but marks them tied.
+  s.method_name = "lidar-odometry-a";
+  s.description = "reference: LiDAR odometry, small heading drift";
+  GTB_RETURN_IF_ERROR(store.CreateSubmission(s, close_a, 0, 0, NowNs()).status());
+  s.method_name = "lidar-odometry-b";
+  s.description = "reference: the same pipeline, slightly more drift";
+  return store.CreateSubmission(s, close_b, 0, 0, NowNs()).status();
 }
 
 }  // namespace gtbench

@@ -2,8 +2,9 @@
 # and its access policy.
 gtb_library(gtb_scoring_core
   SOURCES coverage.cc error_stats.cc evaluate.cc kitti_odometry.cc
-          leaderboard.cc metric_json.cc metrics.cc model.cc policy.cc rpe_pairs.cc
-  DEPS gtb_trajectory gtb_geometry gtb_auth gtb_strings gtb_base
+          leaderboard.cc metric_json.cc metrics.cc model.cc policy.cc
+          rpe_pairs.cc score_interval.cc
+  DEPS gtb_trajectory gtb_geometry gtb_lie gtb_text gtb_auth gtb_strings gtb_base
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # Stores and workers: what the server runs the core with.

@@ -39,18 +39,25 @@ LeaderboardRow MakeRow(const Benchmark& benchmark, const std::vector<Sequence>& 
     }
   }
   for (const MetricDefinition& metric : benchmark.metrics) {
-    double sum = 0;
+    double sum = 0, low_sum = 0, high_sum = 0;
     int count = 0;
+    bool any_interval = false;
     for (const Sequence& sequence : sequences) {
       for (const Score& s : submission.scores) {
         if (s.sequence_id == sequence.id && s.metric == metric.name &&
             s.gt_version == sequence.gt_version) {
           sum += s.value;
+          low_sum += s.interval ? s.interval->low : s.value;
+          high_sum += s.interval ? s.interval->high : s.value;
+          any_interval = any_interval || s.interval.has_value();
           ++count;
         }
       }
     }
     row.values.push_back(count > 0 ? sum / count : std::numeric_limits<double>::quiet_NaN());
+    if (metric.name == benchmark.primary_metric && any_interval) {
+      row.interval = ScoreInterval{low_sum / count, high_sum / count};
+    }
   }
   return row;
 }
@@ -107,6 +114,12 @@ Leaderboard RankLeaderboard(const Benchmark& benchmark, const std::vector<Sequen
     if (!row.complete) break;
     const bool tied = i > 0 && primary_value(board.rows[i - 1]) == primary_value(row);
     row.rank = tied ? board.rows[i - 1].rank : static_cast<int>(i) + 1;
+    const LeaderboardRow* above = i > 0 ? &board.rows[i - 1] : nullptr;
+    row.tied_with_previous = above != nullptr && above->interval && row.interval &&
+                             row.interval->low <= above->interval->high &&
+                             above->interval->low <= row.interval->high;
+    row.tie_group = row.tied_with_previous ? above->tie_group
+                                           : (above != nullptr ? above->tie_group + 1 : 1);
   }
   return board;
 }

@@ -2,6 +2,7 @@
 // the primary metric averaged over the benchmark's sequences.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,19 @@ struct LeaderboardRow {
   std::vector<double> values;  // per column: mean over the sequences scored (NaN if none)
   std::vector<std::string> missing_sequences;
   int64_t create_time_ns = 0;
+  // The primary column's interval under the GT's uncertainty: the mean over
+  // the sequences scored of each score's interval bounds (a score without one,
+  // its GT having no covariances, counts as [value, value]). Set when at
+  // least one of those scores has an interval. The mean of the bounds is wider
+  // than the interval of the mean would be (it treats the sequences' GT
+  // errors as fully correlated): the cautious side for calling a ranking sure.
+  std::optional<ScoreInterval> interval;
+  // Complete rows, numbered from 1 down the ranking: a row whose interval
+  // overlaps the interval of the row above shares that row's group (so a tie
+  // chains). Rows without an interval start a group of their own; 0 for
+  // incomplete rows. `rank` is unaffected.
+  int tie_group = 0;
+  bool tied_with_previous = false;
 };
 
 struct Leaderboard {

@@ -13,6 +13,7 @@
 #include "common/auth/principal.h"
 #include "common/geometry/sim3.h"
 #include "common/strings/vocabulary.h"
+#include "common/trajectory/pose_covariances.h"
 #include "services/scoring/error_stats.h"
 #include "services/scoring/evaluate.h"
 
@@ -89,6 +90,8 @@ struct Sequence {
   int64_t gt_version = 0;
   int64_t gt_poses = 0;
   std::string gt_sha256;  // blob of the packed trajectory
+  // Blob of the GT version's packed PoseCovariances; empty: none.
+  std::string gt_covariance_sha256;
   int64_t create_time_ns = 0;
 };
 
@@ -104,6 +107,12 @@ inline std::string_view SubmissionStateName(SubmissionState state) {
   return kSubmissionStates.Name(state);
 }
 
+// The range of a score the GT's own uncertainty allows (score_interval.h).
+struct ScoreInterval {
+  double low = 0;
+  double high = 0;
+};
+
 struct Score {
   std::string sequence_id;
   std::string metric;
@@ -116,6 +125,8 @@ struct Score {
   double kitti_rotation_deg_per_100m = 0;
   std::optional<Sim3> alignment;
   std::string series_sha256;  // blob: packed errors + stamps; empty if none
+  // Set when the GT version has covariances: `value` under GT draws.
+  std::optional<ScoreInterval> interval;
 };
 
 struct SubmittedTrajectory {

@@ -16,7 +16,7 @@ namespace gtbench {
 
 inline constexpr std::string_view kScoringComponent = "scoring";
 
-inline constexpr std::array<sql::Migration, 3> kScoringMigrations = {{
+inline constexpr std::array<sql::Migration, 4> kScoringMigrations = {{
     {1, R"sql(
 CREATE TABLE IF NOT EXISTS principals (
   id INTEGER PRIMARY KEY,
@@ -213,6 +213,19 @@ ALTER TABLE submissions ADD COLUMN lease_expires_ns BIGINT NOT NULL DEFAULT 0;
 ALTER TABLE submissions ADD COLUMN due_ns BIGINT NOT NULL DEFAULT 0;
 ALTER TABLE submissions ADD COLUMN attempts BIGINT NOT NULL DEFAULT 0;
 ALTER TABLE submissions ADD COLUMN last_error TEXT NOT NULL DEFAULT '';
+)sql"},
+    // GT uncertainty: a GT version may name a blob of per-pose covariances
+    // ('' = none), and a score made against one keeps the interval of its
+    // value under GT draws (NULL = none).
+    {4, R"sql(
+ALTER TABLE ground_truths ADD COLUMN covariance_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE scores ADD COLUMN value_low REAL;
+ALTER TABLE scores ADD COLUMN value_high REAL;
+)sql",
+     R"sql(
+ALTER TABLE ground_truths ADD COLUMN covariance_sha256 TEXT NOT NULL DEFAULT '';
+ALTER TABLE scores ADD COLUMN value_low DOUBLE PRECISION;
+ALTER TABLE scores ADD COLUMN value_high DOUBLE PRECISION;
 )sql"},
 }};
 

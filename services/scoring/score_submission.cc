@@ -1,5 +1,8 @@
 #include "services/scoring/score_submission.h"
 
+#include <cmath>
+#include <span>
+
 #include "absl/strings/cord.h"
 #include "common/strings/str_cat.h"
 #include "common/status/status_macros.h"
@@ -35,10 +38,34 @@ absl::Status AsSubmissionFault(const absl::Status& status, std::string_view sequ
   return out;
 }
 
+// Each metric's values on the GT draws, then the scores' intervals.
+absl::Status AddIntervals(const Trajectory& gt, const PoseCovariances& covariances,
+                          const Trajectory& est, const Benchmark& benchmark, uint64_t seed,
+                          const ScoreIntervalOptions& options, std::span<Score> scores) {
+  const int draws = DrawCount(gt.size(), options);
+  if (draws == 0) return absl::OkStatus();
+  const GroundTruthSampler sampler(gt, covariances);
+  std::vector<std::vector<double>> values(benchmark.metrics.size());
+  for (int k = 0; k < draws; ++k) {
+    const Trajectory drawn = sampler.Draw(seed, k);
+    for (size_t m = 0; m < benchmark.metrics.size(); ++m) {
+      auto evaluation = Evaluate(drawn, est, benchmark.metrics[m].spec);
+      if (!evaluation.ok()) continue;
+      const double value = PickStatistic(*evaluation, benchmark.metrics[m].statistic);
+      if (std::isfinite(value)) values[m].push_back(value);
+    }
+  }
+  for (size_t m = 0; m < scores.size(); ++m) {
+    scores[m].interval = BootstrapInterval(std::move(values[m]), scores[m].value, options);
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<std::vector<Score>> ScoreSubmission(ScoringStore& store, const Benchmark& benchmark,
-                                                   const Submission& submission) {
+                                                   const Submission& submission,
+                                                   const ScoreIntervalOptions& intervals) {
   std::vector<Score> scores;
   for (const SubmittedTrajectory& submitted : submission.trajectories) {
     GTB_ASSIGN_OR_RETURN(Sequence sequence,
@@ -66,6 +93,18 @@ absl::StatusOr<std::vector<Score>> ScoreSubmission(ScoringStore& store, const Be
       GTB_ASSIGN_OR_RETURN(score.series_sha256, store.PutSeries(evaluation->series));
       scores.push_back(std::move(score));
     }
+    if (sequence.gt_covariance_sha256.empty()) continue;
+    GTB_ASSIGN_OR_RETURN(PoseCovariances covariances,
+                         store.LoadPoseCovariances(sequence.gt_covariance_sha256));
+    if (covariances.poses() != gt.size()) {
+      return absl::DataLossError(StrCat("sequence ", sequence.id, ": ", covariances.poses(),
+                                        " covariance blocks for ", gt.size(), " GT poses"));
+    }
+    const size_t first = scores.size() - benchmark.metrics.size();
+    GTB_RETURN_IF_ERROR(AddIntervals(
+        gt, covariances, est, benchmark,
+        IntervalSeed(submission.id, sequence.id, sequence.gt_version), intervals,
+        std::span<Score>(scores).subspan(first)));
   }
   return scores;
 }

@@ -136,6 +136,7 @@ v1::Sequence SequenceToProto(const Sequence& s) {
   p.set_ground_truth_poses(s.gt_poses);
   p.set_ground_truth_sha256(s.gt_sha256);
   p.set_create_time_ns(s.create_time_ns);
+  p.set_ground_truth_has_covariance(!s.gt_covariance_sha256.empty());
   return p;
 }
 
@@ -209,6 +210,12 @@ v1::Leaderboard LeaderboardToProto(const Benchmark& benchmark,
     for (double v : row.values) r->add_values(v);
     for (const auto& m : row.missing_sequences) r->add_missing_sequences(m);
     r->set_create_time_ns(row.create_time_ns);
+    if (row.interval) {
+      r->set_value_low(row.interval->low);
+      r->set_value_high(row.interval->high);
+    }
+    r->set_tie_group(row.tie_group);
+    r->set_tied_with_previous(row.tied_with_previous);
   }
   p.set_total_rows(static_cast<int>(board.rows.size()));
   return p;

@@ -168,7 +168,7 @@ grpc::Status ScoringServiceImpl::CreateSequence(
       auto upload,
       ReadTrajectoryUpload(context, reader, options_.max_upload_bytes,
                            OpenGroundTruthParser<v1::CreateSequenceRequest::Header>));
-  const auto& [header, gt] = upload;
+  const auto& header = upload.header;
   GTB_GRPC_ASSIGN_OR_RETURN(std::string benchmark_id,
                             ParseBenchmarkName(header.parent(), "header.parent"));
   if (auto status = ValidateSequenceId(header.sequence_id()); !status.ok()) {
@@ -182,7 +182,8 @@ grpc::Status ScoringServiceImpl::CreateSequence(
   sequence.hidden = header.sequence().hidden();
   sequence.create_time_ns = NowNs();
   GTB_GRPC_RETURN_IF_ERROR(ValidateSequenceText(sequence, "header.sequence"));
-  GTB_GRPC_ASSIGN_OR_RETURN(Sequence created, store_.CreateSequence(sequence, gt));
+  GTB_GRPC_ASSIGN_OR_RETURN(Sequence created,
+                            store_.CreateSequence(sequence, upload.trajectory, upload.covariances));
   feed_.Notify();  // a new sequence changes every row's completeness
   *response = SequenceToProto(created);
   return grpc::Status::OK;
@@ -217,11 +218,12 @@ grpc::Status ScoringServiceImpl::ReplaceGroundTruth(
       auto upload,
       ReadTrajectoryUpload(context, reader, options_.max_upload_bytes,
                            OpenGroundTruthParser<v1::ReplaceGroundTruthRequest::Header>));
-  const auto& [header, gt] = upload;
-  GTB_GRPC_ASSIGN_OR_RETURN(auto ids, ParseSequenceName(header.sequence(), "header.sequence"));
+  GTB_GRPC_ASSIGN_OR_RETURN(auto ids,
+                            ParseSequenceName(upload.header.sequence(), "header.sequence"));
   GTB_GRPC_RETURN_IF_ERROR(store_.GetSequence(ids.first, ids.second).status());
   GTB_GRPC_ASSIGN_OR_RETURN(Sequence sequence,
-                            store_.ReplaceGroundTruth(ids.first, ids.second, gt, NowNs()));
+                            store_.ReplaceGroundTruth(ids.first, ids.second, upload.trajectory,
+                                                      upload.covariances, NowNs()));
   workers_.Wake();
   feed_.Notify();
   *response = SequenceToProto(sequence);

@@ -237,6 +237,12 @@ absl::Status ScoringServiceImpl::FillSubmission(const Submission& s,
     p->set_sse(score.stats.sse);
     p->set_kitti_translation_percent(score.kitti_translation_percent);
     p->set_kitti_rotation_deg_per_100m(score.kitti_rotation_deg_per_100m);
+    // A property of this submission's score, not of the GT: shown wherever
+    // the value is (the covariances themselves never leave the server).
+    if (score.interval) {
+      p->set_value_low(score.interval->low);
+      p->set_value_high(score.interval->high);
+    }
     if (view != v1::SUBMISSION_VIEW_FULL || !detail[score.sequence_id]) continue;
     if (score.alignment) Sim3ToProto(*score.alignment, p->mutable_alignment());
   }

@@ -11,6 +11,7 @@
 #include "common/status/status_macros.h"
 #include "common/trajectory/packed.h"
 #include "services/scoring/metric_json.h"
+#include "common/trajectory/pose_covariances.h"
 #include "services/scoring/schema.h"
 
 namespace gtbench {
@@ -41,7 +42,7 @@ absl::StatusOr<Benchmark> ReadBenchmark(const sql::Row& s) {
 // The current GT version is the highest one.
 constexpr std::string_view kSequenceSelect =
     "SELECT s.benchmark_id, s.id, s.description, s.hidden, g.version, g.poses, "
-    "g.trajectory_sha256, s.create_time_ns FROM sequences s JOIN ground_truths g "
+    "g.trajectory_sha256, s.create_time_ns, g.covariance_sha256 FROM sequences s JOIN ground_truths g "
     "ON g.benchmark_id = s.benchmark_id AND g.sequence_id = s.id AND g.version = "
     "(SELECT MAX(version) FROM ground_truths WHERE benchmark_id = s.benchmark_id AND "
     "sequence_id = s.id) ";
@@ -56,6 +57,7 @@ Sequence ReadSequence(const sql::Row& s) {
   q.gt_poses = s.Int64(5);
   q.gt_sha256 = s.Text(6);
   q.create_time_ns = s.Int64(7);
+  q.gt_covariance_sha256 = s.Text(8);
   return q;
 }
 
@@ -196,6 +198,17 @@ absl::StatusOr<Trajectory> ScoringStore::LoadTrajectory(std::string_view sha256)
   return UnpackTrajectory(bytes);
 }
 
+absl::StatusOr<PoseCovariances> ScoringStore::LoadPoseCovariances(std::string_view sha256) {
+  GTB_ASSIGN_OR_RETURN(std::string bytes, blobs_.Get(sha256));
+  return UnpackPoseCovariances(bytes);
+}
+
+// '' when there are none.
+absl::StatusOr<std::string> ScoringStore::PutPoseCovariances(const PoseCovariances& cov) {
+  if (cov.empty()) return std::string();
+  return blobs_.Put(PackPoseCovariances(cov));
+}
+
 // The benchmark exists and the sequence does not.
 absl::Status ScoringStore::CheckNewSequenceOn(sql::Connection& db, const Sequence& sequence) {
   GTB_ASSIGN_OR_RETURN(sql::Result benchmark,
@@ -216,10 +229,18 @@ absl::Status ScoringStore::CheckNewSequenceOn(sql::Connection& db, const Sequenc
 
 absl::StatusOr<Sequence> ScoringStore::CreateSequence(const Sequence& sequence,
                                                       const Trajectory& gt) {
+  return CreateSequence(sequence, gt, PoseCovariances{});
+}
+
+absl::StatusOr<Sequence> ScoringStore::CreateSequence(const Sequence& sequence,
+                                                      const Trajectory& gt,
+                                                      const PoseCovariances& cov) {
+  GTB_RETURN_IF_ERROR(ValidatePoseCovariances(cov, gt.size()));
   GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
   GTB_RETURN_IF_ERROR(CheckNewSequenceOn(*db, sequence));  // refuse before writing the blob
   std::shared_lock pin(blob_pin_);
   GTB_ASSIGN_OR_RETURN(std::string sha, PutTrajectory(gt));
+  GTB_ASSIGN_OR_RETURN(std::string cov_sha, PutPoseCovariances(cov));
   GTB_ASSIGN_OR_RETURN(sql::Transaction tx, sql::Transaction::Begin(*db));
   GTB_RETURN_IF_ERROR(CheckNewSequenceOn(*db, sequence));
   auto inserted = db->Execute("INSERT INTO sequences (benchmark_id, id, description, hidden, "
@@ -233,25 +254,36 @@ absl::StatusOr<Sequence> ScoringStore::CreateSequence(const Sequence& sequence,
   }
   GTB_RETURN_IF_ERROR(inserted.status());
   GTB_RETURN_IF_ERROR(db->Execute("INSERT INTO ground_truths (benchmark_id, sequence_id, "
-                                  "version, trajectory_sha256, poses, create_time_ns) "
-                                  "VALUES (?1, ?2, 1, ?3, ?4, ?5)",
+                                  "version, trajectory_sha256, poses, create_time_ns, "
+                                  "covariance_sha256) VALUES (?1, ?2, 1, ?3, ?4, ?5, ?6)",
                                   sql::Params::Of(sequence.benchmark_id, sequence.id, sha,
                                                   static_cast<int64_t>(gt.size()),
-                                                  sequence.create_time_ns))
+                                                  sequence.create_time_ns, cov_sha))
                           .status());
   GTB_RETURN_IF_ERROR(tx.Commit());
   Sequence out = sequence;
   out.gt_version = 1;
   out.gt_poses = static_cast<int64_t>(gt.size());
   out.gt_sha256 = sha;
+  out.gt_covariance_sha256 = cov_sha;
   return out;
 }
 
 absl::StatusOr<Sequence> ScoringStore::ReplaceGroundTruth(std::string_view benchmark_id,
                                                           std::string_view sequence_id,
                                                           const Trajectory& gt, int64_t now_ns) {
+  return ReplaceGroundTruth(benchmark_id, sequence_id, gt, PoseCovariances{}, now_ns);
+}
+
+absl::StatusOr<Sequence> ScoringStore::ReplaceGroundTruth(std::string_view benchmark_id,
+                                                          std::string_view sequence_id,
+                                                          const Trajectory& gt,
+                                                          const PoseCovariances& cov,
+                                                          int64_t now_ns) {
+  GTB_RETURN_IF_ERROR(ValidatePoseCovariances(cov, gt.size()));
   std::shared_lock pin(blob_pin_);
   GTB_ASSIGN_OR_RETURN(std::string sha, PutTrajectory(gt));
+  GTB_ASSIGN_OR_RETURN(std::string cov_sha, PutPoseCovariances(cov));
   GTB_ASSIGN_OR_RETURN(sql::PooledConnection db, pool_->Acquire());
   GTB_ASSIGN_OR_RETURN(sql::Transaction tx, sql::Transaction::Begin(*db));
   GTB_ASSIGN_OR_RETURN(sql::Result version,
@@ -264,10 +296,11 @@ absl::StatusOr<Sequence> ScoringStore::ReplaceGroundTruth(std::string_view bench
   }
   const int64_t next = version.rows[0].Int64(0) + 1;
   GTB_RETURN_IF_ERROR(db->Execute("INSERT INTO ground_truths (benchmark_id, sequence_id, "
-                                  "version, trajectory_sha256, poses, create_time_ns) "
-                                  "VALUES (?1, ?2, ?3, ?4, ?5, ?6)",
+                                  "version, trajectory_sha256, poses, create_time_ns, "
+                                  "covariance_sha256) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
                                   sql::Params::Of(benchmark_id, sequence_id, next, sha,
-                                                  static_cast<int64_t>(gt.size()), now_ns))
+                                                  static_cast<int64_t>(gt.size()), now_ns,
+                                                  cov_sha))
                           .status());
   // A running job's result would be for the old GT: the generation bump
   // fences it out and the submission is scored again.

@@ -83,16 +83,27 @@ class ScoringStore {
   absl::Status UpdateBenchmark(const Benchmark& benchmark);
 
   absl::StatusOr<Sequence> CreateSequence(const Sequence& sequence, const Trajectory& gt);
+  // With the GT's per-pose covariances (cov.dim == 0: none). INVALID_ARGUMENT
+  // naming the pose when ValidatePoseCovariances refuses them; nothing is
+  // stored then.
+  absl::StatusOr<Sequence> CreateSequence(const Sequence& sequence, const Trajectory& gt,
+                                          const PoseCovariances& cov);
   // New GT version; every scored submission of the benchmark is queued again
   // (failed ones stay failed: they had no score to lose, and re-queueing
   // them would turn banked failures into ranked rows past the quota).
   absl::StatusOr<Sequence> ReplaceGroundTruth(std::string_view benchmark_id,
                                               std::string_view sequence_id, const Trajectory& gt,
                                               int64_t now_ns);
+  // The same with the new version's covariances (validated as above).
+  absl::StatusOr<Sequence> ReplaceGroundTruth(std::string_view benchmark_id,
+                                              std::string_view sequence_id, const Trajectory& gt,
+                                              const PoseCovariances& cov, int64_t now_ns);
   absl::StatusOr<Sequence> GetSequence(std::string_view benchmark_id, std::string_view sequence_id);
   absl::StatusOr<std::vector<Sequence>> ListSequences(std::string_view benchmark_id,
                                                       std::string_view after_id, int limit);
   absl::StatusOr<Trajectory> LoadTrajectory(std::string_view sha256);
+  // Sequence::gt_covariance_sha256's blob.
+  absl::StatusOr<PoseCovariances> LoadPoseCovariances(std::string_view sha256);
 
   // Checks the benchmark is open and the quota (quota <= 0: unlimited) inside
   // the same transaction that inserts, so concurrent submits cannot overshoot.
@@ -156,6 +167,7 @@ class ScoringStore {
       : pool_(std::move(pool)), blobs_(std::move(blobs)) {}
 
   absl::StatusOr<std::string> PutTrajectory(const Trajectory& trajectory);
+  absl::StatusOr<std::string> PutPoseCovariances(const PoseCovariances& cov);
   // The helpers below run on the caller's connection (inside its transaction).
   absl::StatusOr<int> CheckAdmissionOn(sql::Connection& db, const Submission& submission,
                                        int quota, int failed_quota, int64_t now_ns);

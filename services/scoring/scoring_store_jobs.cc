@@ -87,14 +87,18 @@ absl::Status ScoringStore::FinishSubmission(const ClaimedJob& job,
         db->Execute("INSERT INTO scores (submission_id, sequence_id, metric, gt_version, "
                     "matched_poses, error_count, value, rmse, mean, median, std, min, max, sse, "
                     "kitti_translation_percent, kitti_rotation_deg_per_100m, alignment_json, "
-                    "series_sha256) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, "
-                    "?13, ?14, ?15, ?16, ?17, ?18)",
+                    "series_sha256, value_low, value_high) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, "
+                    "?8, ?9, ?10, ?11, ?12, ?13, ?14, ?15, ?16, ?17, ?18, ?19, ?20)",
                     sql::Params::Of(job.submission_id, s.sequence_id, s.metric, s.gt_version,
                                     s.matched_poses, s.error_count, s.value, s.stats.rmse,
                                     s.stats.mean, s.stats.median, s.stats.std, s.stats.min,
                                     s.stats.max, s.stats.sse, s.kitti_translation_percent,
                                     s.kitti_rotation_deg_per_100m, AlignmentToJson(s.alignment),
-                                    s.series_sha256))
+                                    s.series_sha256,
+                                    s.interval ? std::optional<double>(s.interval->low)
+                                               : std::nullopt,
+                                    s.interval ? std::optional<double>(s.interval->high)
+                                               : std::nullopt))
             .status());
   }
   GTB_RETURN_IF_ERROR(tx.Commit());

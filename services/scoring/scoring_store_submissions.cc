@@ -246,7 +246,8 @@ absl::StatusOr<std::vector<Submission>> ScoringStore::QuerySubmissions(
         sql::Result scores,
         db->Execute("SELECT sequence_id, metric, gt_version, matched_poses, error_count, value, "
                     "rmse, mean, median, std, min, max, sse, kitti_translation_percent, "
-                    "kitti_rotation_deg_per_100m, alignment_json, series_sha256 FROM scores "
+                    "kitti_rotation_deg_per_100m, alignment_json, series_sha256, value_low, "
+                    "value_high FROM scores "
                     "WHERE submission_id = ?1 ORDER BY sequence_id, metric",
                     sql::Params::Of(m.id)));
     for (const sql::Row& r : scores.rows) {
@@ -263,6 +264,7 @@ absl::StatusOr<std::vector<Submission>> ScoringStore::QuerySubmissions(
       s.kitti_rotation_deg_per_100m = r.Double(14);
       GTB_ASSIGN_OR_RETURN(s.alignment, AlignmentFromJson(r.Text(15)));
       s.series_sha256 = r.Text(16);
+      if (!r.IsNull(17) && !r.IsNull(18)) s.interval = ScoreInterval{r.Double(17), r.Double(18)};
       m.scores.push_back(std::move(s));
     }
   }
@@ -310,8 +312,8 @@ absl::StatusOr<bool> ScoringStore::IsBlobReferencedOn(sql::Connection& db,
       sql::Result found,
       db.Execute("SELECT 1 WHERE EXISTS (SELECT 1 FROM submission_trajectories WHERE "
                  "trajectory_sha256 = ?1) OR EXISTS (SELECT 1 FROM ground_truths WHERE "
-                 "trajectory_sha256 = ?1) OR EXISTS (SELECT 1 FROM scores WHERE "
-                 "series_sha256 = ?1)",
+                 "trajectory_sha256 = ?1 OR covariance_sha256 = ?1) OR EXISTS (SELECT 1 FROM "
+                 "scores WHERE series_sha256 = ?1)",
                  sql::Params::Of(sha256)));
   return !found.empty();
 }

@@ -97,7 +97,7 @@ bool WorkerPool::RunOne(int slot) {
   absl::Status status = [&]() -> absl::Status {
     GTB_ASSIGN_OR_RETURN(Submission submission, store_.GetSubmission(claimed.submission_id));
     GTB_ASSIGN_OR_RETURN(Benchmark benchmark, store_.GetBenchmark(submission.benchmark_id));
-    GTB_ASSIGN_OR_RETURN(auto scores, ScoreSubmission(store_, benchmark, submission));
+    GTB_ASSIGN_OR_RETURN(auto scores, ScoreSubmission(store_, benchmark, submission, options_.intervals));
     return store_.FinishSubmission(claimed, scores, NowNs());
   }();
   if (!status.ok()) {

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "services/scoring/change_feed.h"
+#include "services/scoring/score_interval.h"
 #include "services/scoring/scoring_store.h"
 
 namespace gtbench {
@@ -31,6 +32,8 @@ struct WorkerOptions {
   // Testing only: how long a worker holds a claimed job before scoring it,
   // so a test can kill a worker mid-job.
   std::chrono::milliseconds hold{0};
+  // GT draws for score intervals on sequences whose GT has covariances.
+  ScoreIntervalOptions intervals;
 };
 
 class WorkerPool {

@@ -38,14 +38,26 @@ absl::Status CheckKind(const ResolvedStream& s, std::string_view field, bool val
   using ingestion::StreamKind;
   const StreamKind kind = s.ref.stream.kind;
   const bool fusable = kind == StreamKind::kPose6Dof || kind == StreamKind::kPose3Dof ||
-                       kind == StreamKind::kPrism || kind == StreamKind::kOdometry;
+                       kind == StreamKind::kPrism || kind == StreamKind::kOdometry ||
+                       kind == StreamKind::kPlanarScan;
   if (validation ? kind != StreamKind::kPose3Dof : !fusable) {
     return absl::InvalidArgumentError(
         StrCat(field, ": ", s.name, " is a ", ingestion::kStreamKinds.Name(kind), " stream; ",
                validation ? "validation reads pose-3dof streams"
-                          : "fusion reads pose-6dof, pose-3dof, prism and odometry streams"));
+                          : "fusion reads pose-6dof, pose-3dof, prism, planar-scan (GTlaser) and "
+                            "odometry streams"));
   }
   return absl::OkStatus();
+}
+
+// The further streams of a source made of several (prism stations, GTlaser
+// lasers), and the field that names them.
+std::pair<const google::protobuf::RepeatedPtrField<std::string>*, std::string_view> MoreStreams(
+    const v1::FusionSource& source, ingestion::StreamKind kind) {
+  if (kind == ingestion::StreamKind::kPlanarScan) {
+    return {&source.gtlaser().more_streams(), "gtlaser.more_streams"};
+  }
+  return {&source.prism_rig().more_streams(), "prism_rig.more_streams"};
 }
 
 absl::StatusOr<std::pair<std::string, std::string>> PublishTarget(const v1::FusionRequest& r) {
@@ -69,6 +81,17 @@ absl::StatusOr<std::vector<v1::Acquisition>> ReadStream(const FusionJobDeps& dep
         }
         return absl::OkStatus();
       }));
+  return out;
+}
+
+absl::StatusOr<std::vector<std::vector<v1::Acquisition>>> ReadMoreStreams(
+    const FusionJobDeps& deps, const v1::FusionSource& source, ingestion::StreamKind kind) {
+  std::vector<std::vector<v1::Acquisition>> out;
+  for (const std::string& name : *MoreStreams(source, kind).first) {
+    GTB_ASSIGN_OR_RETURN(ResolvedStream m, Resolve(deps, name, "more_streams"));
+    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> read, ReadStream(deps, m));
+    out.push_back(std::move(read));
+  }
   return out;
 }
 
@@ -99,20 +122,26 @@ absl::Status CheckFusionRequest(const v1::FusionRequest& request, const FusionJo
     const std::string field = StrCat("sources[", i, "].stream");
     GTB_ASSIGN_OR_RETURN(ResolvedStream s, Resolve(deps, request.sources(i).stream(), field));
     GTB_RETURN_IF_ERROR(CheckKind(s, field, /*validation=*/false));
-    const auto& more = request.sources(i).prism_rig().more_streams();
-    if (!more.empty() && s.ref.stream.kind != ingestion::StreamKind::kPrism) {
-      return absl::InvalidArgumentError(
-          StrCat("sources[", i, "].prism_rig.more_streams: only for prism sources"));
+    const ingestion::StreamKind kind = s.ref.stream.kind;
+    for (auto other : {ingestion::StreamKind::kPrism, ingestion::StreamKind::kPlanarScan}) {
+      const auto [more, name] = MoreStreams(request.sources(i), other);
+      if (!more->empty() && kind != other) {
+        return absl::InvalidArgumentError(StrCat("sources[", i, "].", name, ": only for ",
+                                                 ingestion::kStreamKinds.Name(other),
+                                                 " sources"));
+      }
     }
+    const auto [more_ptr, more_name] = MoreStreams(request.sources(i), kind);
+    const auto& more = *more_ptr;
     if (more.size() > 8) {
-      return absl::InvalidArgumentError(
-          StrCat("sources[", i, "].prism_rig.more_streams: at most 8"));
+      return absl::InvalidArgumentError(StrCat("sources[", i, "].", more_name, ": at most 8"));
     }
     for (int k = 0; k < more.size(); ++k) {
-      const std::string more_field = StrCat("sources[", i, "].prism_rig.more_streams[", k, "]");
+      const std::string more_field = StrCat("sources[", i, "].", more_name, "[", k, "]");
       GTB_ASSIGN_OR_RETURN(ResolvedStream m, Resolve(deps, more[k], more_field));
-      if (m.ref.stream.kind != ingestion::StreamKind::kPrism) {
-        return absl::InvalidArgumentError(StrCat(more_field, ": ", m.name, " is not a prism stream"));
+      if (m.ref.stream.kind != kind) {
+        return absl::InvalidArgumentError(StrCat(more_field, ": ", m.name, " is not a ",
+                                                 ingestion::kStreamKinds.Name(kind), " stream"));
       }
       if (!names.insert(more[k]).second) {
         return absl::InvalidArgumentError(StrCat(more_field, ": ", m.name, " is named twice"));
@@ -151,7 +180,7 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
   GTB_RETURN_IF_ERROR(CheckFusionRequest(request, deps));
   v1::FusionResult result;
   FuseInputs inputs;
-  std::vector<v1::FusionSourceReport> prism_reports;
+  std::vector<v1::FusionSourceReport> extra_reports;
   const int n = request.sources_size();
   for (int i = 0; i < n; ++i) {
     const v1::FusionSource& source = request.sources(i);
@@ -180,11 +209,26 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
         inputs.wheels.push_back(std::move(rows));
         break;
       }
+      case ingestion::StreamKind::kPlanarScan: {
+        GTB_ASSIGN_OR_RETURN(auto lasers, ReadMoreStreams(deps, source, s.ref.stream.kind));
+        lasers.insert(lasers.begin(), std::move(acquisitions));
+        GTB_ASSIGN_OR_RETURN(GtLaserStreamResult laser, GtLaserSource(source, lasers));
+        v1::FusionSourceReport report;
+        report.set_stream(source.stream());
+        report.set_gtlaser_frames(laser.frames);
+        report.set_gtlaser_poses(laser.poses.rows.size());
+        report.set_gtlaser_incomplete_frames(laser.incomplete_frames);
+        for (const auto& [reason, count] : laser.failures) {
+          (*report.mutable_gtlaser_failures())[reason] = count;
+        }
+        extra_reports.push_back(report);
+        inputs.pose3.push_back(std::move(laser.poses));
+        break;
+      }
       case ingestion::StreamKind::kPrism: {
-        for (const std::string& more : source.prism_rig().more_streams()) {
-          GTB_ASSIGN_OR_RETURN(ResolvedStream m, Resolve(deps, more, "more_streams"));
-          GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> extra, ReadStream(deps, m));
-          for (v1::Acquisition& a : extra) acquisitions.push_back(std::move(a));
+        GTB_ASSIGN_OR_RETURN(auto stations, ReadMoreStreams(deps, source, s.ref.stream.kind));
+        for (auto& station : stations) {
+          for (v1::Acquisition& a : station) acquisitions.push_back(std::move(a));
         }
         std::stable_sort(acquisitions.begin(), acquisitions.end(),
                          [](const v1::Acquisition& a, const v1::Acquisition& b) {
@@ -197,7 +241,7 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
         report.set_triplets_reordered(prisms.report.reordered);
         report.set_triplets_rejected(prisms.report.rejected_distance +
                                      prisms.report.rejected_order);
-        prism_reports.push_back(report);
+        extra_reports.push_back(report);
         inputs.pose6.push_back(std::move(prisms.poses));
         break;
       }
@@ -250,7 +294,7 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
   result.set_report_json(FuseReportJson(fused));
   for (const SourceReport& s : output.report.sources) {
     v1::FusionSourceReport* report = result.add_sources();
-    for (const auto& prism : prism_reports) {
+    for (const auto& prism : extra_reports) {
       if (prism.stream() == s.name) *report = prism;
     }
     report->set_stream(s.name);
@@ -269,14 +313,16 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
   const Trajectory trajectory = FusedTrajectory(output);
   GTB_ASSIGN_OR_RETURN(Sequence current, deps.scoring.GetSequence(target.first, target.second));
   result.set_sequence(request.publish_to());
-  if (current.gt_sha256 == Sha256Hex(PackTrajectory(trajectory))) {
+  const PoseCovariances covariances = FusedCovariances(output);
+  if (current.gt_sha256 == Sha256Hex(PackTrajectory(trajectory)) &&
+      current.gt_covariance_sha256 == Sha256Hex(PackPoseCovariances(covariances))) {
     result.set_already_published(true);
     result.set_ground_truth_version(current.gt_version);
     return result;
   }
   GTB_ASSIGN_OR_RETURN(Sequence published,
                        deps.scoring.ReplaceGroundTruth(target.first, target.second, trajectory,
-                                                       NowNs()));
+                                                       covariances, NowNs()));
   result.set_ground_truth_version(published.gt_version);
   if (deps.on_published) deps.on_published();
   return result;

@@ -1,6 +1,7 @@
 #include "services/fusion/service/stream_sources.h"
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <vector>
 
@@ -274,6 +275,108 @@ absl::StatusOr<PrismStreamResult> PrismSource(const v1::FusionSource& source,
     out.poses.rows.push_back({pose.stamp_ns, pose.T, covariance});
   }
   DropRepeatedStamps(&out.poses.rows);
+  return out;
+}
+
+}  // namespace gtbench::fusion
+
+namespace gtbench::fusion {
+namespace {
+
+constexpr int64_t kDefaultFrameWindowNs = 50'000'000;
+
+PlanarScan ScanOf(const v1::PlanarScanPayload& p) {
+  PlanarScan scan;
+  scan.angle_min_rad = p.angle_min_rad();
+  scan.angle_increment_rad = p.angle_increment_rad();
+  scan.range_min_m = p.range_min_m();
+  scan.range_max_m = p.range_max_m();
+  scan.ranges_m.assign(p.ranges_m().begin(), p.ranges_m().end());
+  return scan;
+}
+
+// The index of the scan of `scans` nearest to `stamp`, within `window`.
+std::optional<size_t> Nearest(const std::vector<v1::Acquisition>& scans,
+                              const v1::FusionSource& source, int64_t stamp, int64_t window,
+                              size_t* cursor) {
+  // Both sequences are in time order: walk the cursor forward.
+  while (*cursor + 1 < scans.size() && RowStamp(source, scans[*cursor + 1]) <= stamp) ++*cursor;
+  std::optional<size_t> best;
+  int64_t best_gap = window + 1;
+  for (size_t i = *cursor; i < std::min(scans.size(), *cursor + 2); ++i) {
+    const int64_t gap = std::abs(RowStamp(source, scans[i]) - stamp);
+    if (gap < best_gap) {
+      best_gap = gap;
+      best = i;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+absl::StatusOr<GtLaserStreamResult> GtLaserSource(
+    const v1::FusionSource& source, std::span<const std::vector<v1::Acquisition>> lasers) {
+  const v1::GtLaserSpec& spec = source.gtlaser();
+  const size_t n = lasers.size();
+  if (n == 0 || spec.laser_x_m_size() != static_cast<int>(n) ||
+      spec.laser_y_m_size() != static_cast<int>(n) ||
+      spec.laser_theta_rad_size() != static_cast<int>(n)) {
+    return absl::InvalidArgumentError(
+        StrCat(source.stream(), ": gtlaser: one laser_x_m, laser_y_m and laser_theta_rad per "
+                                "laser stream (", n, " streams)"));
+  }
+  std::vector<SE2> T_world_lasers;
+  for (size_t l = 0; l < n; ++l) {
+    T_world_lasers.push_back(
+        SE2{{spec.laser_x_m(l), spec.laser_y_m(l)}, std::remainder(spec.laser_theta_rad(l), 2 * M_PI)});
+  }
+  GtLaserOptions options;
+  options.hull.length_m = spec.hull_length_m();
+  options.hull.width_m = spec.hull_width_m();
+  options.hull.center_body_m = {spec.hull_center_x_m(), spec.hull_center_y_m()};
+  const SE2 initial{{spec.initial_x_m(), spec.initial_y_m()},
+                    std::remainder(spec.initial_theta_rad(), 2 * M_PI)};
+  const int64_t window =
+      spec.frame_window_ns() != 0 ? spec.frame_window_ns() : kDefaultFrameWindowNs;
+  if (window <= 0) {
+    return absl::InvalidArgumentError(StrCat(source.stream(), ": gtlaser.frame_window_ns must be positive"));
+  }
+
+  GtLaserStreamResult out;
+  out.poses.name = source.stream();
+  GTB_ASSIGN_OR_RETURN(out.poses.clock, MapClock(source, lasers[0]));
+  std::vector<GtLaserFrame> frames;
+  std::vector<size_t> cursors(n, 0);
+  int64_t last_stamp = std::numeric_limits<int64_t>::min();
+  for (const v1::Acquisition& anchor : lasers[0]) {
+    const int64_t stamp = RowStamp(source, anchor);
+    if (stamp <= last_stamp) continue;  // a repeat (another gateway)
+    GtLaserFrame frame;
+    frame.stamp_ns = stamp;
+    frame.scans.push_back(ScanOf(anchor.planar_scan()));
+    for (size_t l = 1; l < n && frame.scans.size() == l; ++l) {
+      if (auto i = Nearest(lasers[l], source, stamp, window, &cursors[l])) {
+        frame.scans.push_back(ScanOf(lasers[l][*i].planar_scan()));
+      }
+    }
+    if (frame.scans.size() != n) {
+      ++out.incomplete_frames;
+      continue;
+    }
+    last_stamp = stamp;
+    frames.push_back(std::move(frame));
+  }
+  out.frames = frames.size();
+  auto track = TrackGtLaser(frames, T_world_lasers, initial, options);
+  if (!track.ok()) {
+    return absl::Status(track.status().code(),
+                        StrCat(source.stream(), ": gtlaser: ", track.status().message()));
+  }
+  for (const GtLaserOutcome& o : track->outcomes) {
+    if (o.failure != GtLaserFailure::kNone) ++out.failures[std::string(GtLaserFailureName(o.failure))];
+  }
+  out.poses.rows = ToPose3Rows(track->outcomes);
   return out;
 }
 

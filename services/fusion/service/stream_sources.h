@@ -5,12 +5,15 @@
 // mapped onto the reference (receive) clock as the request says.
 #pragma once
 
+#include <map>
 #include <span>
+#include <vector>
 #include <string>
 
 #include "absl/status/statusor.h"
 #include "gtbench/v1/fusion.pb.h"
 #include "gtbench/v1/ingestion.pb.h"
+#include "services/fusion/gtlaser.h"
 #include "services/fusion/prism_pose.h"
 #include "services/fusion/sources.h"
 
@@ -40,6 +43,17 @@ struct PrismStreamResult {
 // already held replaces it (the instrument re-measured).
 absl::StatusOr<PrismStreamResult> PrismSource(const v1::FusionSource& source,
                                               std::span<const v1::Acquisition> acquisitions);
+
+struct GtLaserStreamResult {
+  Source<Pose3Row> poses;
+  size_t frames = 0, incomplete_frames = 0;
+  std::map<std::string, int64_t> failures;  // by GtLaserFailureName
+};
+// `lasers[i]` are laser i's scans (the source's stream first), each in
+// device-time order. Frames are anchored on laser 0's scans; the clock is
+// laser 0's.
+absl::StatusOr<GtLaserStreamResult> GtLaserSource(
+    const v1::FusionSource& source, std::span<const std::vector<v1::Acquisition>> lasers);
 
 // A prism reading's position in the station frame (E, N, H): its
 // coordinates when the instrument gave them, else from Hz (clockwise from

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/services/fusion/gtlaser_sim.h"
+
 namespace gtbench::fusion {
 namespace {
 
@@ -223,6 +225,63 @@ TEST(StreamSourcesTest, PrismReadingsBecomeTripletPosesWithSwapsCorrectedAndBadO
   auto refused = PrismSource(source, rows);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(refused.status().message().find("\\x1b"), std::string::npos);
+}
+
+TEST(StreamSourcesTest, FixedLaserStreamsBecomeGtLaserPoses) {
+  gtlaser_sim::SimRun run = gtlaser_sim::Simulate();
+  // One stream per laser; lasers 1..3 sweep 10 ms after laser 0, and laser 2
+  // lost its scan of frame 50.
+  std::vector<std::vector<v1::Acquisition>> lasers(4);
+  for (size_t k = 0; k < run.frames.size(); ++k) {
+    for (size_t l = 0; l < 4; ++l) {
+      if (l == 2 && k == 50) continue;
+      const int64_t t = run.frames[k].stamp_ns + (l == 0 ? 0 : 10'000'000);
+      v1::Acquisition a = At(t, t, k + 1);
+      const PlanarScan& scan = run.frames[k].scans[l];
+      v1::PlanarScanPayload* p = a.mutable_planar_scan();
+      p->set_angle_min_rad(scan.angle_min_rad);
+      p->set_angle_increment_rad(scan.angle_increment_rad);
+      p->set_range_min_m(scan.range_min_m);
+      p->set_range_max_m(scan.range_max_m);
+      for (float r : scan.ranges_m) p->add_ranges_m(r);
+      lasers[l].push_back(std::move(a));
+    }
+  }
+  v1::FusionSource source = Named("datasets/arena/streams/laser0");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  v1::GtLaserSpec* spec = source.mutable_gtlaser();
+  EXPECT_FALSE(GtLaserSource(source, lasers).ok());  // no laser poses
+  for (const SE2& T : run.arena.T_world_lasers) {
+    spec->add_laser_x_m(T.t.x());
+    spec->add_laser_y_m(T.t.y());
+    spec->add_laser_theta_rad(T.theta);
+  }
+  spec->set_hull_length_m(run.arena.hull.length_m);
+  spec->set_hull_width_m(run.arena.hull.width_m);
+  spec->set_hull_center_x_m(run.arena.hull.center_body_m.x());
+  spec->set_hull_center_y_m(run.arena.hull.center_body_m.y());
+  spec->set_initial_x_m(run.truth[0].t.x());
+  spec->set_initial_y_m(run.truth[0].t.y());
+  spec->set_initial_theta_rad(run.truth[0].theta);
+  auto out = GtLaserSource(source, lasers);
+  ASSERT_TRUE(out.ok()) << out.status();
+  EXPECT_EQ(out->incomplete_frames, 1u);
+  EXPECT_EQ(out->frames, run.frames.size() - 1);
+  EXPECT_EQ(out->failures["too_few_points"], 2);  // frames 280, 281: robot hidden
+  EXPECT_EQ(out->failures["not_converged"], 1);   // frame 195: only the person
+  ASSERT_EQ(out->poses.rows.size(), run.frames.size() - 4);
+  double error_sum = 0;
+  for (const Pose3Row& row : out->poses.rows) {
+    const SE2& truth = run.truth[row.stamp_ns / 100'000'000];
+    error_sum += std::hypot(row.x - truth.t.x(), row.y - truth.t.y());
+    EXPECT_GT(row.covariance(0, 0), 0);
+  }
+  EXPECT_LT(error_sum / out->poses.rows.size(), 0.010);
+  // A laser pose that is not finite is refused, naming the stream.
+  spec->set_laser_theta_rad(1, std::nan(""));
+  auto refused = GtLaserSource(source, lasers);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("laser0"), std::string::npos);
 }
 
 }  // namespace
