@@ -72,6 +72,8 @@ std::unique_ptr<Client> Client::Connect(const ConnectionFlags& flags, int* error
   client->stub_ = v1::ScoringService::NewStub(channel);
   client->auth_ = v1::AuthService::NewStub(channel);
   client->ingestion_ = v1::IngestionService::NewStub(channel);
+  client->operations_ = v1::OperationsService::NewStub(channel);
+  client->fusion_ = v1::FusionService::NewStub(channel);
   client->timeout_s_ = flags.timeout_s;
   return client;
 }

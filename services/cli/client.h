@@ -10,6 +10,8 @@
 
 #include "gtbench/v1/auth.grpc.pb.h"
 #include "gtbench/v1/ingestion.grpc.pb.h"
+#include "gtbench/v1/fusion.grpc.pb.h"
+#include "gtbench/v1/operations.grpc.pb.h"
 #include "gtbench/v1/scoring.grpc.pb.h"
 
 namespace gtbench::cli {
@@ -36,11 +38,15 @@ class Client {
   v1::ScoringService::Stub& scoring() { return *stub_; }
   v1::AuthService::Stub& auth() { return *auth_; }
   v1::IngestionService::Stub& ingestion() { return *ingestion_; }
+  v1::OperationsService::Stub& operations() { return *operations_; }
+  v1::FusionService::Stub& fusion() { return *fusion_; }
 
  private:
   std::unique_ptr<v1::ScoringService::Stub> stub_;
   std::unique_ptr<v1::AuthService::Stub> auth_;
   std::unique_ptr<v1::IngestionService::Stub> ingestion_;
+  std::unique_ptr<v1::OperationsService::Stub> operations_;
+  std::unique_ptr<v1::FusionService::Stub> fusion_;
   std::string token_;
   double timeout_s_ = 600;
 };

@@ -26,6 +26,8 @@ inline constexpr RemoteCommandName kRemoteCommandNames[] = {
     {"acquisitions", "a stream's acquisitions"},
     {"cloud", "export stored point clouds"},
     {"import", "import scans, trajectories, RAWSEEDS GT, ROS 2 bags"},
+    {"fusion", "fuse a dataset's streams into a new GT version, on the server"},
+    {"operation", "long jobs on the server: get, list, wait for, cancel"},
 };
 
 inline bool IsRemoteCommand(std::string_view name) {

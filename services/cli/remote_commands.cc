@@ -286,11 +286,46 @@ void BuildImport(CLI::App* import, const Builder& b) {
   b.On(rosbag2, ImportRosbag2, "print {\"streams\": [...]}");
 }
 
+void BuildFusion(CLI::App* fusion, const Builder& b) {
+  auto& f = b.f;
+  fusion->require_subcommand(1);
+  CLI::App* start = fusion->add_subcommand(
+      "start", "start fusing a dataset's streams (curator); the request is a JSON file");
+  start->add_option("--request", f->request_file,
+                    "gtbench.v1.FusionRequest in proto3 JSON (sources, publishTo, ...)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  start->add_option("--request-id", f->request_id,
+                    "idempotency: the same id again returns the first operation");
+  start->add_flag("--wait", f->wait, "wait until the operation is done; exit 3 when it failed");
+  b.On(start, FusionStart, "print the operation as JSON");
+}
+
+void BuildOperation(CLI::App* operation, const Builder& b) {
+  auto& f = b.f;
+  operation->require_subcommand(1);
+  CLI::App* get = operation->add_subcommand("get", "one operation: state, progress, outcome");
+  get->add_option("id", f->id, "operations/{id} or {id}")->required();
+  b.On(get, OperationGet, "print the operation as JSON");
+  CLI::App* list = operation->add_subcommand("list", "your operations (curators: all), newest first");
+  list->add_option("--kind", f->kind, "only this kind (fusion, ...)");
+  b.PageSize(list);
+  b.On(list, OperationList, "print {\"operations\": [...]}");
+  CLI::App* wait = operation->add_subcommand("wait", "wait until an operation is done");
+  wait->add_option("id", f->id, "operations/{id} or {id}")->required();
+  wait->add_option("--max-wait", f->wait_s, "give up after this many seconds (0: never)")
+      ->check(CLI::NonNegativeNumber);
+  b.On(wait, OperationWait, "print the operation as JSON");
+  CLI::App* cancel = operation->add_subcommand("cancel", "ask a queued or running operation to stop");
+  cancel->add_option("id", f->id, "operations/{id} or {id}")->required();
+  b.On(cancel, OperationCancel, "print the operation as JSON");
+}
+
 // In kRemoteCommandNames' order.
 constexpr void (*kBuilders[])(CLI::App*, const Builder&) = {
     BuildBenchmark, BuildSequence, BuildSubmit,      BuildSubmission, BuildLeaderboard,
     BuildToken,     BuildDataset,  BuildStream,      BuildAcquisitions, BuildCloud,
-    BuildImport,
+    BuildImport,    BuildFusion,   BuildOperation,
 };
 static_assert(std::size(kBuilders) == std::size(kRemoteCommandNames));
 

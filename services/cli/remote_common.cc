@@ -29,6 +29,7 @@ std::string NameIn(std::string_view collection, const std::string& id) {
 std::string BenchmarkNameOf(const std::string& id) { return NameIn("benchmarks", id); }
 std::string SubmissionNameOf(const std::string& id) { return NameIn("submissions", id); }
 std::string TokenNameOf(const std::string& id) { return NameIn("tokens", id); }
+std::string OperationNameOf(const std::string& id) { return NameIn("operations", id); }
 std::string DatasetNameOf(const std::string& id) { return NameIn("datasets", id); }
 
 std::string SequenceNameOf(const std::string& benchmark, const std::string& id) {

@@ -47,6 +47,8 @@ struct Flags {
   bool hidden = false, json = false, full = false, wait = false, baseline = false, all = false;
   bool allow_repeated_stamps = false;
   DatasetFlags data;
+  std::string request_file, request_id, kind;  // fusion start, operation list
+  double wait_s = 0;                           // operation wait: at most this long (0: no limit)
 };
 
 // Prints "gtbench: message" and returns kExitUsage.
@@ -55,6 +57,7 @@ int Usage(std::string_view message);
 std::string BenchmarkNameOf(const std::string& id);    // "demo" -> "benchmarks/demo"
 std::string SubmissionNameOf(const std::string& id);   // "2" -> "submissions/2"
 std::string TokenNameOf(const std::string& id);       // "7" -> "tokens/7"
+std::string OperationNameOf(const std::string& id);  // "3" -> "operations/3"
 std::string DatasetNameOf(const std::string& id);     // "hall" -> "datasets/hall"
 std::string SequenceNameOf(const std::string& benchmark, const std::string& id);
 std::string StreamNameOf(const std::string& dataset, const std::string& id);
@@ -100,6 +103,11 @@ int StreamCreate(const Flags& f);
 int StreamList(const Flags& f);
 int AcquisitionsList(const Flags& f);
 int CloudExport(const Flags& f);
+int FusionStart(const Flags& f);
+int OperationGet(const Flags& f);
+int OperationList(const Flags& f);
+int OperationWait(const Flags& f);
+int OperationCancel(const Flags& f);
 int ImportScans(const Flags& f);
 int ImportTrajectory(const Flags& f);
 int ImportRawseeds(const Flags& f);

@@ -17,6 +17,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
+#include "common/trajectory/fresh_memory.h"
+
 namespace gtbench::fusion {
 
 template <class Model>
@@ -35,6 +37,9 @@ class RtsSmoother {
 
   explicit RtsSmoother(const Params& params) : params_(params) {}
 
+  // The node arrays are written front to back once: advised as fresh
+  // buffers, they are backed in one go instead of a page fault per 4 KiB
+  // (a fifth of the time at 10^6 nodes on this VM).
   void Reserve(size_t nodes) {
     stamps_.reserve(nodes);
     x_filt_.reserve(nodes);
@@ -42,6 +47,12 @@ class RtsSmoother {
     P_filt_.reserve(nodes);
     P_pred_.reserve(nodes);
     gain_.reserve(nodes);
+    internal::AdviseFreshBuffer(stamps_);
+    internal::AdviseFreshBuffer(x_filt_);
+    internal::AdviseFreshBuffer(x_pred_);
+    internal::AdviseFreshBuffer(P_filt_);
+    internal::AdviseFreshBuffer(P_pred_);
+    internal::AdviseFreshBuffer(gain_);
   }
 
   void Start(int64_t stamp_ns, const State& x0, const Mat& P0) {
@@ -66,10 +77,13 @@ class RtsSmoother {
       Q += extra_noise_;
       has_extra_noise_ = false;
     }
-    Mat P_pred = F * P_ * F.transpose() + Q;
+    // lazyProduct: Eigen sends fixed products of 8 and up through its blocked
+    // GEMM, 3-4x slower than the plain loops at these sizes.
+    const Mat FP = F.lazyProduct(P_);
+    Mat P_pred = FP.lazyProduct(F.transpose()) + Q;
     P_pred = 0.5 * (P_pred + P_pred.transpose()).eval();
     // G = P F^T P_pred^-1, i.e. P_pred G^T = F P.
-    const Mat G = Eigen::LDLT<Mat>(P_pred).solve(F * P_).transpose();
+    const Mat G = Eigen::LDLT<Mat>(P_pred).solve(FP).transpose();
     x_filt_.push_back(x_);
     P_filt_.push_back(Pack(P_));
     gain_.push_back(PackGain(G));
@@ -94,8 +108,8 @@ class RtsSmoother {
     const Eigen::Matrix<double, N, M> K = S_ldlt.solve(PHt.transpose()).transpose();
     x_ = Model::Plus(x_, K * y);
     // Joseph form: stays symmetric and PSD under rounding.
-    const Mat IKH = Mat::Identity() - K * H;
-    P_ = IKH * P_ * IKH.transpose() + K * R * K.transpose();
+    const Mat IKH = Mat::Identity() - K.lazyProduct(H);
+    P_ = IKH.lazyProduct(P_).lazyProduct(IKH.transpose()) + K * R * K.transpose();
     return d2;
   }
 
@@ -122,7 +136,7 @@ class RtsSmoother {
       const Vec dx = Model::Minus(x_filt_[k + 1], x_pred_[k + 1]);  // angles wrapped
       const Mat dP = Unpack(P_filt_[k + 1]) - Unpack(P_pred_[k + 1]);
       x_filt_[k] = Model::Plus(x_filt_[k], G * dx);
-      Mat P = Unpack(P_filt_[k]) + G * dP * G.transpose();
+      Mat P = Unpack(P_filt_[k]) + G.lazyProduct(dP).lazyProduct(G.transpose());
       P_filt_[k] = Pack(0.5 * (P + P.transpose()));
     }
   }

@@ -18,6 +18,7 @@
 #include <random>
 #include <thread>
 
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -386,15 +387,39 @@ TEST_F(FusionTest, GatewayToFusionToANewGroundTruthVersionThatRescores) {
   ASSERT_TRUE(Start(Request(), "fuse-run1", &same).ok());
   EXPECT_EQ(same.name(), op.name());
   EXPECT_TRUE(same.done());
-  // A new run over the same data finds its result published: no version 3.
-  v1::Operation rerun;
-  ASSERT_TRUE(Start(Request(), "", &rerun).ok());
-  const v1::Operation rerun_done = Wait(rerun.name());
-  ASSERT_EQ(rerun_done.state(), v1::OPERATION_STATE_SUCCEEDED) << rerun_done.error().message();
-  v1::FusionResult again;
-  ASSERT_TRUE(rerun_done.response().UnpackTo(&again));
-  EXPECT_TRUE(again.already_published());
-  EXPECT_EQ(again.ground_truth_version(), 2);
+  // A new run over the same data, from the CLI, finds its result published:
+  // no version 3.
+  std::string request_json;
+  ASSERT_TRUE(google::protobuf::util::MessageToJsonString(Request(), &request_json).ok());
+  std::ofstream(dir_.path() / "fusion.json") << request_json;
+  const std::vector<std::string> connection = {"--server", server_->address(), "--token",
+                                               curator_->token()};
+  auto with = [&](std::vector<std::string> args) {
+    args.insert(args.end(), connection.begin(), connection.end());
+    return RunCli(args);
+  };
+  const CommandResult rerun = with({"fusion", "start", "--request",
+                                    (dir_.path() / "fusion.json").string(), "--wait", "--json"});
+  ASSERT_EQ(rerun.exit_code, 0) << rerun.err;
+  const auto again = nlohmann::json::parse(rerun.out);
+  EXPECT_EQ(again["state"], "succeeded");
+  EXPECT_EQ(again["response"]["already_published"], true);
+  EXPECT_EQ(again["response"]["ground_truth_version"], 2);
+  EXPECT_TRUE(again["response"]["report"].contains("smoother") ||
+              again["response"]["report"].contains("sources"));
+  const CommandResult listed_cli = with({"operation", "list", "--kind", "fusion", "--json"});
+  ASSERT_EQ(listed_cli.exit_code, 0) << listed_cli.err;
+  EXPECT_EQ(nlohmann::json::parse(listed_cli.out)["operations"].size(), 2u);
+  const CommandResult got = with({"operation", "get", op.name(), "--json"});
+  ASSERT_EQ(got.exit_code, 0) << got.err;
+  EXPECT_EQ(nlohmann::json::parse(got.out)["request"]["publish_to"],
+            "benchmarks/arena/sequences/run1");
+  // A request file that is not a FusionRequest: exit 3, naming the file.
+  std::ofstream(dir_.path() / "bad.json") << R"({"sources": [{"strem": "x"}]})";
+  const CommandResult bad = with({"fusion", "start", "--request",
+                                  (dir_.path() / "bad.json").string()});
+  EXPECT_EQ(bad.exit_code, 3);
+  EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
 
   // A submitter may neither start fusion nor see the operations.
   v1::Operation refused;
