@@ -27,7 +27,8 @@ void AddTopLevelHelp(CLI::App& app) {
 
 int RunCommandLine(int argc, const char* const* argv, RemoteCommandsAdder add_remote) {
   CLI::App app{"gtbench: score trajectories offline, or talk to a gtbenchd\n"
-               "  (also: gtbench register pair ... and gtbench fuse ...: see their --help)"};
+               "  (also, offline: gtbench register pair ..., gtbench fuse ..., gtbench cloud-stats ...,\n"
+               "   gtbench filter ..., gtbench assemble ...: see their --help)"};
   app.name("gtbench");
   int exit_code = kExitOk;
   const std::string_view command = SelectedCommand(argc, argv);

@@ -46,6 +46,12 @@ int main(int argc, char** argv) {
   if (argc >= 2 && (std::strcmp(argv[1], "register") == 0 || std::strcmp(argv[1], "fuse") == 0)) {
     return RunHelperBinary(argv[1], 2, argc, argv);
   }
+  // The offline cloud commands live in gtbench-register too (no PCL here);
+  // it sees the command name as its first argument.
+  if (argc >= 2 && (std::strcmp(argv[1], "cloud-stats") == 0 ||
+                    std::strcmp(argv[1], "filter") == 0 || std::strcmp(argv[1], "assemble") == 0)) {
+    return RunHelperBinary("register", 1, argc, argv);
+  }
   const std::string_view command = gtbench::cli::SelectedCommand(argc, argv);
   if (gtbench::cli::IsRemoteCommand(command)) return RunHelperBinary("remote", 1, argc, argv);
   return gtbench::cli::RunCommandLine(argc, argv, gtbench::cli::AddRemoteCommandNames);

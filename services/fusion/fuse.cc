@@ -9,6 +9,7 @@
 
 #include "common/geometry/angles.h"
 #include "common/stats/distributions.h"
+#include "common/strings/str_cat.h"
 #include "services/fusion/planar_model.h"
 #include "services/fusion/rts_smoother.h"
 #include "services/fusion/spatial_model.h"
@@ -403,6 +404,15 @@ absl::StatusOr<FuseOutput> FuseSources(const FuseInputs& inputs, const FuseSetti
   }
   Prepared prep;
   Prepare(inputs, &prep);
+  if (prep.events.size() > settings.max_nodes) {
+    const size_t per_node = settings.planar ? RtsSmoother<PlanarModel>::kBytesPerNode
+                                            : RtsSmoother<SpatialModel>::kBytesPerNode;
+    return absl::ResourceExhaustedError(
+        StrCat(prep.events.size(), " measurement events would make up to as many smoother nodes (",
+               per_node, " B each, ", prep.events.size() * per_node >> 20,
+               " MiB); the limit is max_nodes = ", settings.max_nodes,
+               ": fuse a shorter span"));
+  }
   if (settings.planar) return Fusion<PlanarModel>(inputs, settings, &prep).Run();
   return Fusion<SpatialModel>(inputs, settings, &prep).Run();
 }

@@ -34,6 +34,10 @@ struct FuseSettings {
   int64_t recover_after_ns = 1'000'000'000;
   double recover_position_std_m = 1.0;
   double recover_heading_std_rad = 0.3;
+  // Smoother nodes at most (one per distinct event stamp, ~480 B planar,
+  // ~1.3 kB in 3D): a longer input is refused with RESOURCE_EXHAUSTED rather
+  // than exhausting memory; fuse it in shorter spans.
+  size_t max_nodes = 10'000'000;
 };
 
 struct FuseInputs {

@@ -4,10 +4,12 @@
 // measurement is an update at the current node.
 //
 // The backward pass uses what the forward pass stored: the predicted prior
-// x_{k+1|k}, P_{k+1|k} and the gain G_k = P_k|k F_k^T P_{k+1|k}^-1 formed from
-// the Jacobian F_k there, never a re-linearisation. Means stay in double;
-// covariances and gains are stored as float (the gain is formed in double,
-// so float costs ~1e-7 relative, far below any covariance's own accuracy).
+// x_{k+1|k}, P_{k+1|k}, and the gain G_k = P_k|k F_k^T P_{k+1|k}^-1 with F_k
+// the Jacobian at the stored filtered mean x_k|k (the forward pass's own
+// linearisation point, so the same F_k; computing it again there costs less
+// than storing 8x8 gains, which were a third of the memory). Means stay in
+// double; covariances are stored as float (~1e-7 relative, far below any
+// covariance's own accuracy).
 #pragma once
 
 #include <array>
@@ -31,9 +33,9 @@ class RtsSmoother {
   using Mat = Eigen::Matrix<double, N, N>;
   using Params = typename Model::Params;
 
-  // Bytes stored per node: stamp, two means, two triangles and the gain.
+  // Bytes stored per node: stamp, two means and two triangles.
   static constexpr size_t kBytesPerNode =
-      sizeof(int64_t) + 2 * sizeof(State) + 2 * kTri * sizeof(float) + N * N * sizeof(float);
+      sizeof(int64_t) + 2 * sizeof(State) + 2 * kTri * sizeof(float);
 
   explicit RtsSmoother(const Params& params) : params_(params) {}
 
@@ -46,13 +48,11 @@ class RtsSmoother {
     x_pred_.reserve(nodes);
     P_filt_.reserve(nodes);
     P_pred_.reserve(nodes);
-    gain_.reserve(nodes);
     internal::AdviseFreshBuffer(stamps_);
     internal::AdviseFreshBuffer(x_filt_);
     internal::AdviseFreshBuffer(x_pred_);
     internal::AdviseFreshBuffer(P_filt_);
     internal::AdviseFreshBuffer(P_pred_);
-    internal::AdviseFreshBuffer(gain_);
   }
 
   void Start(int64_t stamp_ns, const State& x0, const Mat& P0) {
@@ -63,7 +63,6 @@ class RtsSmoother {
     P_pred_.assign(1, Pack(P0));
     x_filt_.clear();
     P_filt_.clear();
-    gain_.clear();
   }
 
   // Predicts to stamp_ns, adding a node when it is later than the current one.
@@ -79,14 +78,10 @@ class RtsSmoother {
     }
     // lazyProduct: Eigen sends fixed products of 8 and up through its blocked
     // GEMM, 3-4x slower than the plain loops at these sizes.
-    const Mat FP = F.lazyProduct(P_);
-    Mat P_pred = FP.lazyProduct(F.transpose()) + Q;
+    Mat P_pred = F.lazyProduct(P_).lazyProduct(F.transpose()) + Q;
     P_pred = 0.5 * (P_pred + P_pred.transpose()).eval();
-    // G = P F^T P_pred^-1, i.e. P_pred G^T = F P.
-    const Mat G = Eigen::LDLT<Mat>(P_pred).solve(FP).transpose();
     x_filt_.push_back(x_);
     P_filt_.push_back(Pack(P_));
-    gain_.push_back(PackGain(G));
     stamps_.push_back(stamp_ns);
     x_pred_.push_back(x_pred);
     P_pred_.push_back(Pack(P_pred));
@@ -132,11 +127,18 @@ class RtsSmoother {
   // Backward pass in place: afterwards state(i)/covariance(i) are smoothed.
   void Smooth() {
     for (size_t k = stamps_.size() - 1; k-- > 0;) {
-      const Mat G = UnpackGain(gain_[k]);
+      // x_filt_[k] is still the filtered mean here (it is smoothed below).
+      const double dt = 1e-9 * static_cast<double>(stamps_[k + 1] - stamps_[k]);
+      Mat F, Q;
+      Model::Predict(x_filt_[k], dt, params_, &F, &Q);
+      const Mat P_k = Unpack(P_filt_[k]);
+      const Mat P_pred = Unpack(P_pred_[k + 1]);
+      // G = P F^T P_pred^-1, i.e. P_pred G^T = F P.
+      const Mat G = Eigen::LDLT<Mat>(P_pred).solve(F.lazyProduct(P_k)).transpose();
       const Vec dx = Model::Minus(x_filt_[k + 1], x_pred_[k + 1]);  // angles wrapped
-      const Mat dP = Unpack(P_filt_[k + 1]) - Unpack(P_pred_[k + 1]);
+      const Mat dP = Unpack(P_filt_[k + 1]) - P_pred;
       x_filt_[k] = Model::Plus(x_filt_[k], G * dx);
-      Mat P = Unpack(P_filt_[k]) + G.lazyProduct(dP).lazyProduct(G.transpose());
+      Mat P = P_k + G.lazyProduct(dP).lazyProduct(G.transpose());
       P_filt_[k] = Pack(0.5 * (P + P.transpose()));
     }
   }
@@ -149,7 +151,6 @@ class RtsSmoother {
 
  private:
   using Tri = std::array<float, kTri>;
-  using Gain = std::array<float, N * N>;
 
   static Tri Pack(const Mat& P) {
     Tri t;
@@ -167,14 +168,6 @@ class RtsSmoother {
     }
     return P;
   }
-  static Gain PackGain(const Mat& G) {
-    Gain g;
-    Eigen::Map<Eigen::Matrix<float, N, N>>(g.data()) = G.template cast<float>();
-    return g;
-  }
-  static Mat UnpackGain(const Gain& g) {
-    return Eigen::Map<const Eigen::Matrix<float, N, N>>(g.data()).template cast<double>();
-  }
 
   Params params_;
   Mat extra_noise_ = Mat::Zero();
@@ -184,7 +177,6 @@ class RtsSmoother {
   std::vector<int64_t> stamps_;
   std::vector<State> x_filt_, x_pred_;  // x_filt_ holds smoothed means after Smooth()
   std::vector<Tri> P_filt_, P_pred_;
-  std::vector<Gain> gain_;  // gain_[k] links node k to k + 1
 };
 
 }  // namespace gtbench::fusion

@@ -25,12 +25,21 @@ gtb_library(gtb_registration_command
   DEPS gtb_registration_global gtb_registration_core
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
+# The offline cloud commands (cloud-stats, filter, assemble): entropies, the
+# rotating table and the command lines. No PCL, so they test with the core.
+gtb_library(gtb_registration_cloud
+  SOURCES cloud_entropy.cc rotating_table.cc cloud_commands.cc
+  DEPS gtb_registration_core gtb_pointcloud gtb_strings gtb_base
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
+
 set(REG_TESTS ${PROJECT_SOURCE_DIR}/tests/services/registration)
 gtb_test(gtbench_registration_core_tests
   SOURCES ${REG_TESTS}/filters_test.cc
           ${REG_TESTS}/statistical_filters_test.cc ${REG_TESTS}/registration_test.cc
           ${REG_TESTS}/pose_graph_test.cc
-  DEPS gtb_registration_core)
+          ${REG_TESTS}/cloud_entropy_test.cc ${REG_TESTS}/rotating_table_test.cc
+          ${REG_TESTS}/cloud_commands_test.cc
+  DEPS gtb_registration_core gtb_registration_cloud nlohmann_json::nlohmann_json)
 gtb_test(gtbench_registration_tests
   SOURCES ${REG_TESTS}/real_pairs_test.cc ${REG_TESTS}/register_pair_command_test.cc
           ${REG_TESTS}/sequence_test.cc
@@ -62,4 +71,5 @@ endif()
 
 add_executable(gtbench-register register_main.cc)
 target_compile_options(gtbench-register PRIVATE ${GTB_WARNINGS})
-target_link_libraries(gtbench-register PRIVATE gtb_registration_command CLI11::CLI11)
+target_link_libraries(gtbench-register PRIVATE gtb_registration_command gtb_registration_cloud
+  CLI11::CLI11)

@@ -4,15 +4,21 @@
 //   gtbench-register pair --source FILE --target FILE [--init FILE]
 //       --method icp|plane|gicp [--max-corr D[,D...]] [--max-iterations N]
 //       [--voxel V] [--global] [--threads N] --json
+//   gtbench-register cloud-stats | filter | assemble ...  (cloud_commands.h;
+//       `gtbench cloud-stats ...` etc. run this binary with those names)
 // Exit codes as gtbench's: 0 ok, 2 usage, 3 an input was rejected.
 #include <iostream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "services/registration/cloud_commands.h"
 #include "services/registration/register_pair_command.h"
 
 int main(int argc, char** argv) {
+  if (argc >= 2 && gtbench::registration::IsCloudCommand(argv[1])) {
+    return gtbench::registration::RunCloudCommandLine(argc, argv, std::cout, std::cerr);
+  }
   CLI::App app{"gtbench register: align point clouds offline"};
   app.require_subcommand(1);
   CLI::App* pair = app.add_subcommand("pair", "register a source cloud onto a target cloud");

@@ -117,7 +117,14 @@ TEST(CliJson, EveryCommandAcceptsJson) {
       {"import trajectory", {good.string(), "--dataset", "d"}},
       {"import rawseeds", {(dir.path() / "gt.csv").string(), "--dataset", "d"}},
       {"import rosbag2", {(dir.path() / "none.db3").string(), "--dataset", "d"}},
+      {"fusion start", {"--request", (dir.path() / "fusion.json").string()}},
+      {"operation get", {"1"}},
+      {"operation list", {}},
+      {"operation wait", {"1", "--max-wait", "1"}},
+      {"operation cancel", {"1"}},
   };
+  WriteFile(dir.path() / "fusion.json",
+            R"({"sources": [{"stream": "datasets/d/streams/s"}], "publishTo": ""})");
   std::filesystem::create_directories(dir.path() / "scans");
   WriteFile(dir.path() / "scans" / "a.pcd",
             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"

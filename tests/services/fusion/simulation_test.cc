@@ -120,5 +120,15 @@ TEST(SimulationTest, NeedsAPoseSource) {
             absl::StatusCode::kFailedPrecondition);
 }
 
+TEST(SimulationTest, AnInputBeyondTheNodeLimitIsRefusedNotFused) {
+  const Simulation sim = Simulate(SimConfig{});
+  FuseSettings settings;
+  settings.max_nodes = 1000;  // the 180 s simulation makes ~12k events
+  const auto refused = FuseSources(sim.inputs, settings);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(refused.status().message().find("max_nodes = 1000"), std::string::npos)
+      << refused.status();
+}
+
 }  // namespace
 }  // namespace gtbench::fusion
