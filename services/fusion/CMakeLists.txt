@@ -25,4 +25,9 @@ add_executable(gtbench-fuse fuse_main.cc)
 target_compile_options(gtbench-fuse PRIVATE ${GTB_WARNINGS})
 target_link_libraries(gtbench-fuse PRIVATE gtb_fusion CLI11::CLI11)
 
+# T_tracked_scanner from repeated scans of a calibration room: the one part
+# of fusion that registers scans (our ICP core, no PCL).
+gtb_library(gtb_fusion_scan_calibration SOURCES scan_calibration.cc
+  DEPS gtb_fusion gtb_registration_core)
+
 add_subdirectory(service)

@@ -35,6 +35,7 @@
 #include "tests/integration/gateway_process.h"
 #include "tests/integration/harness.h"
 #include "tests/integration/ingestion_reads.h"
+#include "tests/support/eth_prism_rig.h"
 
 namespace gtbench::testing {
 namespace {
@@ -75,17 +76,6 @@ class Truth {
   std::vector<Planar> grid_;
 };
 
-// The ETH rig's triangle (534.4, 503.5, 412.5 mm) placed so that the prism
-// frame is the body frame.
-std::array<Eigen::Vector3d, 3> RigPrisms() {
-  const double d01 = 0.5344, d12 = 0.5035, d20 = 0.4125;
-  const double y = (d01 * d01 - d20 * d20 + d12 * d12) / (2 * d12);
-  std::array<Eigen::Vector3d, 3> p = {Eigen::Vector3d(-std::sqrt(d01 * d01 - y * y), y, 0),
-                                      Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, d12, 0)};
-  const Eigen::Vector3d centroid = (p[0] + p[1] + p[2]) / 3;
-  for (auto& q : p) q -= centroid;
-  return p;
-}
 
 Eigen::Vector3d InWorld(const Planar& pose, const Eigen::Vector3d& body) {
   return Eigen::Vector3d(pose.x + std::cos(pose.theta) * body.x() - std::sin(pose.theta) * body.y(),
@@ -151,7 +141,7 @@ Recording RecordRig(const Truth& truth, const std::filesystem::path& dir) {
 
   // Three stations measure their prism at once, at 1 Hz, 0.7 mm per axis;
   // TMC_GetCoordinate replies (E, N, H, CoordTime in ms) as captured.
-  const auto rig = RigPrisms();
+  const auto rig = EthRigPrisms();
   for (int i = 0; i < 3; ++i) {
     std::ofstream capture(dir / StrCat("p", i, ".geocom"));
     for (int k = 0; k < static_cast<int>(kDurationS); ++k) {

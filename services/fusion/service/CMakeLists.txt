@@ -7,4 +7,4 @@ gtb_library(gtb_fusion_service
 file(GLOB GTB_FUSION_SERVICE_TESTS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/tests/services/fusion/service/*_test.cc)
 gtb_test(gtbench_fusion_service_tests SOURCES ${GTB_FUSION_SERVICE_TESTS}
-  DEPS gtb_fusion_service)
+  DEPS gtb_fusion_service gtb_fusion_scan_calibration)

@@ -3,8 +3,10 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <vector>
 
+#include "common/geometry/se3.h"
 #include "common/geometry/so3.h"
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
@@ -65,6 +67,32 @@ void DropRepeatedStamps(std::vector<Row>* rows) {
     kept.push_back(std::move(row));
   }
   *rows = std::move(kept);
+}
+
+// T_tracked_body of the source (identity when unset), checked.
+absl::StatusOr<std::optional<SE3>> TrackedToBody(const v1::FusionSource& source) {
+  if (!source.has_tracked_to_body()) return std::optional<SE3>();
+  const v1::Pose& p = source.tracked_to_body();
+  const Eigen::Vector4d q(p.qw(), p.qx(), p.qy(), p.qz());
+  if (!q.allFinite() || std::abs(q.norm() - 1) > 1e-6 ||
+      !Eigen::Vector3d(p.x(), p.y(), p.z()).allFinite()) {
+    return absl::InvalidArgumentError(
+        StrCat(source.stream(), ": tracked_to_body must be finite with a unit quaternion"));
+  }
+  SE3 T;
+  T.R = Eigen::Quaterniond(p.qw(), p.qx(), p.qy(), p.qz()).toRotationMatrix();
+  T.t = {p.x(), p.y(), p.z()};
+  return std::optional<SE3>(T);
+}
+
+// Z = T Exp(e) gives Z X = (T X) Exp(Ad_{X^-1} e): the covariance follows.
+void ApplyTrackedToBody(const std::optional<SE3>& X, std::vector<Pose6Row>* rows) {
+  if (!X) return;
+  const Matrix6d Ad = AdjointSE3(X->Inverse());
+  for (Pose6Row& row : *rows) {
+    row.T_world_body = row.T_world_body * *X;
+    row.covariance = Ad * row.covariance * Ad.transpose();
+  }
 }
 
 template <typename Row>
@@ -131,6 +159,8 @@ absl::StatusOr<Source<Pose6Row>> Pose6Source(const v1::FusionSource& source,
     out.rows.push_back(std::move(row));
   }
   DropRepeatedStamps(&out.rows);
+  GTB_ASSIGN_OR_RETURN(const std::optional<SE3> X, TrackedToBody(source));
+  ApplyTrackedToBody(X, &out.rows);
   return out;
 }
 
@@ -275,6 +305,8 @@ absl::StatusOr<PrismStreamResult> PrismSource(const v1::FusionSource& source,
     out.poses.rows.push_back({pose.stamp_ns, pose.T, covariance});
   }
   DropRepeatedStamps(&out.poses.rows);
+  GTB_ASSIGN_OR_RETURN(const std::optional<SE3> X, TrackedToBody(source));
+  ApplyTrackedToBody(X, &out.poses.rows);
   return out;
 }
 

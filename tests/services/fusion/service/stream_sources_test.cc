@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/services/fusion/gtlaser_sim.h"
+#include "tests/support/eth_prism_rig.h"
 
 namespace gtbench::fusion {
 namespace {
@@ -162,16 +163,6 @@ TEST(StreamSourcesTest, APolarPrismReadingIsPlacedInTheStationFrame) {
   EXPECT_FALSE(PrismPosition(p));
 }
 
-// The ETH rig's triangle, placed so the prism frame is the identity.
-std::array<Eigen::Vector3d, 3> RigPrisms() {
-  const double d01 = 0.5344, d12 = 0.5035, d20 = 0.4125;
-  const double y = (d01 * d01 - d20 * d20 + d12 * d12) / (2 * d12);
-  std::array<Eigen::Vector3d, 3> p = {Eigen::Vector3d(-std::sqrt(d01 * d01 - y * y), y, 0),
-                                      Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0, d12, 0)};
-  const Eigen::Vector3d centroid = (p[0] + p[1] + p[2]) / 3;
-  for (auto& q : p) q -= centroid;
-  return p;
-}
 
 v1::Acquisition Prism(int64_t t, const std::string& target, const Eigen::Vector3d& at) {
   v1::Acquisition a = At(t, t);
@@ -184,7 +175,7 @@ v1::Acquisition Prism(int64_t t, const std::string& target, const Eigen::Vector3
 }
 
 TEST(StreamSourcesTest, PrismReadingsBecomeTripletPosesWithSwapsCorrectedAndBadOnesRejected) {
-  const auto rig = RigPrisms();
+  const auto rig = ::gtbench::testing::EthRigPrisms();
   const Eigen::Vector3d offset(10, 20, 1);
   std::vector<v1::Acquisition> rows;
   for (int k = 0; k < 5; ++k) {
@@ -214,6 +205,29 @@ TEST(StreamSourcesTest, PrismReadingsBecomeTripletPosesWithSwapsCorrectedAndBadO
     EXPECT_NEAR((row.T_world_body.R - Eigen::Matrix3d::Identity()).norm(), 0, 1e-9);
     EXPECT_GT(row.covariance(0, 0), 0);
   }
+  // A calibrated tracked-to-body transform moves every pose and carries the
+  // covariance along (a rotation about z turns the position variances).
+  v1::FusionSource corrected = source;
+  v1::Pose* X = corrected.mutable_tracked_to_body();
+  X->set_x(0.1);
+  X->set_qw(std::cos(M_PI / 4));
+  X->set_qz(std::sin(M_PI / 4));
+  auto moved = PrismSource(corrected, rows);
+  ASSERT_TRUE(moved.ok()) << moved.status();
+  ASSERT_EQ(moved->poses.rows.size(), out->poses.rows.size());
+  EXPECT_NEAR((moved->poses.rows[0].T_world_body.t - (offset + Eigen::Vector3d(0.1, 0, 0))).norm(),
+              0, 1e-9);
+  EXPECT_NEAR(moved->poses.rows[0].T_world_body.R(1, 0), 1, 1e-9);
+  // A lever arm turns rotation uncertainty into translation uncertainty:
+  // Ad_{X^-1} adds t' x phi (t' = (0, 0.1, 0) in the body frame) to rho, so
+  // body x (and z) grow by 0.01 phi variance, body y does not.
+  const double phi_var = out->poses.rows[0].covariance(5, 5);
+  EXPECT_NEAR(moved->poses.rows[0].covariance(0, 0),
+              out->poses.rows[0].covariance(0, 0) + 0.01 * phi_var, 1e-15);
+  EXPECT_NEAR(moved->poses.rows[0].covariance(1, 1), out->poses.rows[0].covariance(1, 1), 1e-15);
+  X->set_qw(2);  // not a unit quaternion
+  EXPECT_EQ(PrismSource(corrected, rows).status().code(), absl::StatusCode::kInvalidArgument);
+
   // With swaps refused, the swapped triplet is not used.
   source.mutable_prism_rig()->set_reject_swapped_order(true);
   auto strict = PrismSource(source, rows);
