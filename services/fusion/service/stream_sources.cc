@@ -11,6 +11,7 @@
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
+#include "services/fusion/station_chain.h"
 
 namespace gtbench::fusion {
 namespace {
@@ -103,6 +104,38 @@ absl::StatusOr<Source<Row>> StartSource(const v1::FusionSource& source,
   GTB_ASSIGN_OR_RETURN(out.clock, MapClock(source, acquisitions));
   out.rows.reserve(acquisitions.size());
   return out;
+}
+
+// Poses after each station change re-expressed in the first station's
+// frame, from the handover (the last pose before the move, the first after).
+absl::Status ChainStationChanges(const v1::FusionSource& source,
+                                 std::vector<StampedPose>* poses) {
+  const auto& changes = source.prism_rig().station_change_ns();
+  if (changes.empty()) return absl::OkStatus();
+  std::vector<StationHandover> handovers;
+  std::vector<size_t> first_of_station = {0};
+  size_t i = 0;
+  for (int c = 0; c < changes.size(); ++c) {
+    if (c > 0 && changes[c] <= changes[c - 1]) {
+      return absl::InvalidArgumentError(StrCat(source.stream(),
+                                               ": prism_rig.station_change_ns must ascend"));
+    }
+    while (i < poses->size() && (*poses)[i].stamp_ns < changes[c]) ++i;
+    if (i == first_of_station.back() || i == poses->size()) {
+      return absl::InvalidArgumentError(
+          StrCat(source.stream(), ": prism_rig.station_change_ns[", c, "] = ", changes[c],
+                 ": no usable triplet ", i == poses->size() ? "after" : "before",
+                 " it to hand the pose over between the stations"));
+    }
+    handovers.push_back({(*poses)[i - 1].T, (*poses)[i].T});
+    first_of_station.push_back(i);
+  }
+  const std::vector<SE3> T_first = ChainStations(handovers);
+  for (size_t k = 1; k < first_of_station.size(); ++k) {
+    const size_t end = k + 1 < first_of_station.size() ? first_of_station[k + 1] : poses->size();
+    for (size_t j = first_of_station[k]; j < end; ++j) (*poses)[j].T = T_first[k] * (*poses)[j].T;
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -293,6 +326,7 @@ absl::StatusOr<PrismStreamResult> PrismSource(const v1::FusionSource& source,
   }
   PrismSession session = ProcessPrismSession(triplets, rig);
   out.report = session.report;
+  GTB_RETURN_IF_ERROR(ChainStationChanges(source, &session.poses));
   // The centroid of three prisms of std sigma has std sigma / sqrt(3) per
   // axis; the frame's axes are differences of prisms about 0.5 m apart, so
   // each tilts by about sigma * sqrt(2) / distance.

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
 #include "tests/services/fusion/gtlaser_sim.h"
@@ -239,6 +240,45 @@ TEST(StreamSourcesTest, PrismReadingsBecomeTripletPosesWithSwapsCorrectedAndBadO
   auto refused = PrismSource(source, rows);
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(refused.status().message().find("\\x1b"), std::string::npos);
+}
+
+TEST(StreamSourcesTest, AStationChangeChainsTheLaterPosesIntoTheFirstStation) {
+  const auto rig = ::gtbench::testing::EthRigPrisms();
+  // The scanner at x = k (k = 0..2), still from k = 2 to k = 4, then on;
+  // the instrument moves at 3.5 s to a station 5 m east, turned 30 deg.
+  SE3 T_first_second;
+  T_first_second.R = Eigen::AngleAxisd(M_PI / 6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T_first_second.t = {5, 0, 0};
+  auto scanner_at = [](int k) {
+    return Eigen::Vector3d(std::min(k, 2) + std::max(k - 4, 0), 1, 0);
+  };
+  std::vector<v1::Acquisition> rows;
+  for (int k = 0; k < 7; ++k) {
+    if (k == 3) continue;  // the move
+    const int64_t t = int64_t{1'000'000'000} * k;
+    for (int p = 0; p < 3; ++p) {
+      Eigen::Vector3d at = rig[p] + scanner_at(k);
+      if (k > 3) at = T_first_second.Inverse() * at;  // measured from the second station
+      rows.push_back(Prism(t, "p" + std::to_string(p), at));
+    }
+  }
+  v1::FusionSource source = Named("prisms");
+  source.set_clock(v1::CLOCK_MAPPING_DEVICE);
+  source.mutable_prism_rig()->add_station_change_ns(3'500'000'000);
+  auto out = PrismSource(source, rows);
+  ASSERT_TRUE(out.ok()) << out.status();
+  ASSERT_EQ(out->poses.rows.size(), 6u);
+  for (const Pose6Row& row : out->poses.rows) {
+    const int k = static_cast<int>(row.stamp_ns / 1'000'000'000);
+    EXPECT_NEAR((row.T_world_body.t - scanner_at(k)).norm(), 0, 1e-9) << k;
+    EXPECT_NEAR((row.T_world_body.R - Eigen::Matrix3d::Identity()).norm(), 0, 1e-9) << k;
+  }
+  // A change with no triplet after it cannot hand over.
+  source.mutable_prism_rig()->add_station_change_ns(9'000'000'000);
+  auto refused = PrismSource(source, rows);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.status().message().find("station_change_ns[1]"), std::string::npos)
+      << refused.status();
 }
 
 TEST(StreamSourcesTest, FixedLaserStreamsBecomeGtLaserPoses) {
