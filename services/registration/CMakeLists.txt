@@ -21,8 +21,8 @@ target_compile_definitions(gtb_registration_global PRIVATE ${PCL_DEFINITIONS})
 target_compile_options(gtb_registration_global PRIVATE -Wno-array-bounds)
 
 gtb_library(gtb_registration_command
-  SOURCES register_pair_command.cc
-  DEPS gtb_registration_global gtb_registration_core
+  SOURCES register_pair_command.cc register_sequence_command.cc
+  DEPS gtb_registration_global gtb_registration_core gtb_trajectory
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # The offline cloud commands (cloud-stats, filter, assemble): entropies, the
@@ -42,7 +42,7 @@ gtb_test(gtbench_registration_core_tests
   DEPS gtb_registration_core gtb_registration_cloud nlohmann_json::nlohmann_json)
 gtb_test(gtbench_registration_tests
   SOURCES ${REG_TESTS}/real_pairs_test.cc ${REG_TESTS}/register_pair_command_test.cc
-          ${REG_TESTS}/sequence_test.cc
+          ${REG_TESTS}/sequence_test.cc ${REG_TESTS}/register_sequence_command_test.cc
   DEPS gtb_registration_command nlohmann_json::nlohmann_json)
 
 # PCL as the reference implementation, in its own binary so the PCL-heavy
