@@ -399,7 +399,7 @@ TEST_F(FusionTest, GatewayToFusionToANewGroundTruthVersionThatRescores) {
               again["response"]["report"].contains("sources"));
   const CommandResult listed_cli = with({"operation", "list", "--kind", "fusion", "--json"});
   ASSERT_EQ(listed_cli.exit_code, 0) << listed_cli.err;
-  EXPECT_EQ(nlohmann::json::parse(listed_cli.out)["operations"].size(), 2u);
+  EXPECT_EQ(nlohmann::json::parse(listed_cli.out)["operations"].size(), 2u);  // before the dry run
   const CommandResult got = with({"operation", "get", op.name(), "--json"});
   ASSERT_EQ(got.exit_code, 0) << got.err;
   EXPECT_EQ(nlohmann::json::parse(got.out)["request"]["publish_to"],
@@ -410,6 +410,21 @@ TEST_F(FusionTest, GatewayToFusionToANewGroundTruthVersionThatRescores) {
                                   (dir_.path() / "bad.json").string()});
   EXPECT_EQ(bad.exit_code, 3);
   EXPECT_NE(bad.err.find("bad.json"), std::string::npos) << bad.err;
+
+  // A dry run over the first 10 s only: fewer poses, nothing published.
+  v1::FusionRequest span = Request();
+  span.set_publish_to("");
+  span.set_from_device_ns(kT0Ns);
+  span.set_to_device_ns(kT0Ns + 10'000'000'000);
+  v1::Operation dry;
+  ASSERT_TRUE(Start(span, "", &dry).ok());
+  const v1::Operation dry_done = Wait(dry.name());
+  ASSERT_EQ(dry_done.state(), v1::OPERATION_STATE_SUCCEEDED) << dry_done.error().message();
+  v1::FusionResult dry_result;
+  ASSERT_TRUE(dry_done.response().UnpackTo(&dry_result));
+  EXPECT_NEAR(dry_result.poses(), 100, 2);
+  EXPECT_TRUE(dry_result.sequence().empty());
+  EXPECT_EQ(dry_result.ground_truth_version(), 0);
 
   // A submitter may neither start fusion nor see the operations.
   v1::Operation refused;
@@ -498,6 +513,10 @@ TEST_F(FusionTest, BadRequestsNameTheFieldAndQueueNothing) {
   r = Request();
   r.set_output_interval_ns(5);
   expect_refused(r, grpc::StatusCode::INVALID_ARGUMENT, "output_interval_ns");
+  r = Request();
+  r.set_from_device_ns(2'000'000'000);
+  r.set_to_device_ns(1'000'000'000);
+  expect_refused(r, grpc::StatusCode::INVALID_ARGUMENT, "to_device_ns");
   expect_refused(v1::FusionRequest(), grpc::StatusCode::INVALID_ARGUMENT, "sources");
   v1::ListOperationsRequest list;
   v1::ListOperationsResponse listed;

@@ -19,6 +19,9 @@ namespace gtbench::fusion {
 namespace {
 
 constexpr int kMaxSources = 64;
+// What one fusion may hold in memory: ~20 M acquisitions (a few GB as
+// protos) and as many smoother nodes at most.
+constexpr int64_t kMaxAcquisitions = 20'000'000;
 constexpr int64_t kMinOutputIntervalNs = 1'000'000;  // 1 kHz
 
 struct ResolvedStream {
@@ -67,12 +70,31 @@ absl::StatusOr<std::pair<std::string, std::string>> PublishTarget(const v1::Fusi
   return std::make_pair(ids[0], ids[1]);
 }
 
+// The request's device-time span, [from, to).
+std::pair<int64_t, int64_t> Span(const v1::FusionRequest& request) {
+  return {request.from_device_ns() != 0 ? request.from_device_ns()
+                                        : std::numeric_limits<int64_t>::min(),
+          request.to_device_ns() != 0 ? request.to_device_ns()
+                                      : std::numeric_limits<int64_t>::max()};
+}
+
+// `budget` counts down what this fusion may still read.
 absl::StatusOr<std::vector<v1::Acquisition>> ReadStream(const FusionJobDeps& deps,
-                                                        const ResolvedStream& s) {
+                                                        const ResolvedStream& s,
+                                                        const v1::FusionRequest& request,
+                                                        int64_t* budget) {
   std::vector<v1::Acquisition> out;
+  const auto [from, to] = Span(request);
   GTB_RETURN_IF_ERROR(deps.ingestion.ScanAcquisitions(
-      s.ref.row_id, std::numeric_limits<int64_t>::min(), std::numeric_limits<int64_t>::max(),
+      s.ref.row_id, from, to,
       4096, [&](std::vector<ingestion::StoredAcquisition>& batch) -> absl::Status {
+        *budget -= static_cast<int64_t>(batch.size());
+        if (*budget < 0) {
+          return absl::ResourceExhaustedError(
+              StrCat("more than ", kMaxAcquisitions,
+                     " acquisitions in the sources: fuse a shorter span "
+                     "(from_device_ns, to_device_ns)"));
+        }
         for (const auto& stored : batch) {
           GTB_ASSIGN_OR_RETURN(v1::Acquisition a,
                                ingestion::AcquisitionToProto(stored, s.name, s.ref.stream.kind,
@@ -85,11 +107,12 @@ absl::StatusOr<std::vector<v1::Acquisition>> ReadStream(const FusionJobDeps& dep
 }
 
 absl::StatusOr<std::vector<std::vector<v1::Acquisition>>> ReadMoreStreams(
-    const FusionJobDeps& deps, const v1::FusionSource& source, ingestion::StreamKind kind) {
+    const FusionJobDeps& deps, const v1::FusionSource& source, ingestion::StreamKind kind,
+    const v1::FusionRequest& request, int64_t* budget) {
   std::vector<std::vector<v1::Acquisition>> out;
   for (const std::string& name : *MoreStreams(source, kind).first) {
     GTB_ASSIGN_OR_RETURN(ResolvedStream m, Resolve(deps, name, "more_streams"));
-    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> read, ReadStream(deps, m));
+    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> read, ReadStream(deps, m, request, budget));
     out.push_back(std::move(read));
   }
   return out;
@@ -118,10 +141,12 @@ absl::Status CheckFusionRequest(const v1::FusionRequest& request, const FusionJo
     return absl::InvalidArgumentError(StrCat("sources: at most ", kMaxSources));
   }
   std::set<std::string> names;
+  int64_t acquisitions = 0;  // in all the streams named
   for (int i = 0; i < request.sources_size(); ++i) {
     const std::string field = StrCat("sources[", i, "].stream");
     GTB_ASSIGN_OR_RETURN(ResolvedStream s, Resolve(deps, request.sources(i).stream(), field));
     GTB_RETURN_IF_ERROR(CheckKind(s, field, /*validation=*/false));
+    acquisitions += s.ref.stream.acquisition_count;
     const ingestion::StreamKind kind = s.ref.stream.kind;
     for (auto other : {ingestion::StreamKind::kPrism, ingestion::StreamKind::kPlanarScan}) {
       const auto [more, name] = MoreStreams(request.sources(i), other);
@@ -143,6 +168,7 @@ absl::Status CheckFusionRequest(const v1::FusionRequest& request, const FusionJo
         return absl::InvalidArgumentError(StrCat(more_field, ": ", m.name, " is not a ",
                                                  ingestion::kStreamKinds.Name(kind), " stream"));
       }
+      acquisitions += m.ref.stream.acquisition_count;
       if (!names.insert(more[k]).second) {
         return absl::InvalidArgumentError(StrCat(more_field, ": ", m.name, " is named twice"));
       }
@@ -155,6 +181,16 @@ absl::Status CheckFusionRequest(const v1::FusionRequest& request, const FusionJo
     GTB_ASSIGN_OR_RETURN(ResolvedStream s,
                          Resolve(deps, request.validation().stream(), "validation.stream"));
     GTB_RETURN_IF_ERROR(CheckKind(s, "validation.stream", /*validation=*/true));
+  }
+  if (request.from_device_ns() == 0 && request.to_device_ns() == 0 &&
+      acquisitions > kMaxAcquisitions) {
+    return absl::ResourceExhaustedError(
+        StrCat("sources: ", acquisitions, " acquisitions in all, more than one fusion reads (",
+               kMaxAcquisitions, "): fuse a shorter span (from_device_ns, to_device_ns)"));
+  }
+  if (request.from_device_ns() != 0 && request.to_device_ns() != 0 &&
+      request.to_device_ns() <= request.from_device_ns()) {
+    return absl::InvalidArgumentError("to_device_ns: must be after from_device_ns");
   }
   const double gate = request.gate_probability();
   if (gate != 0 && !(gate > 0.5 && gate < 1)) {
@@ -180,6 +216,7 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
   GTB_RETURN_IF_ERROR(CheckFusionRequest(request, deps));
   v1::FusionResult result;
   FuseInputs inputs;
+  int64_t budget = kMaxAcquisitions;
   std::vector<v1::FusionSourceReport> extra_reports;
   const int n = request.sources_size();
   for (int i = 0; i < n; ++i) {
@@ -187,7 +224,8 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
     GTB_RETURN_IF_ERROR(progress(0.6 * i / n, StrCat("reading ", source.stream())));
     GTB_ASSIGN_OR_RETURN(ResolvedStream s,
                          Resolve(deps, source.stream(), StrCat("sources[", i, "].stream")));
-    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> acquisitions, ReadStream(deps, s));
+    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> acquisitions,
+                         ReadStream(deps, s, request, &budget));
     if (acquisitions.size() < 2) {
       return absl::FailedPreconditionError(
           StrCat(source.stream(), ": ", acquisitions.size(),
@@ -210,7 +248,8 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
         break;
       }
       case ingestion::StreamKind::kPlanarScan: {
-        GTB_ASSIGN_OR_RETURN(auto lasers, ReadMoreStreams(deps, source, s.ref.stream.kind));
+        GTB_ASSIGN_OR_RETURN(auto lasers, ReadMoreStreams(deps, source, s.ref.stream.kind,
+                                                          request, &budget));
         lasers.insert(lasers.begin(), std::move(acquisitions));
         GTB_ASSIGN_OR_RETURN(GtLaserStreamResult laser, GtLaserSource(source, lasers));
         v1::FusionSourceReport report;
@@ -226,7 +265,8 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
         break;
       }
       case ingestion::StreamKind::kPrism: {
-        GTB_ASSIGN_OR_RETURN(auto stations, ReadMoreStreams(deps, source, s.ref.stream.kind));
+        GTB_ASSIGN_OR_RETURN(auto stations, ReadMoreStreams(deps, source, s.ref.stream.kind,
+                                                            request, &budget));
         for (auto& station : stations) {
           for (v1::Acquisition& a : station) acquisitions.push_back(std::move(a));
         }
@@ -252,7 +292,8 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
   if (request.has_validation()) {
     GTB_ASSIGN_OR_RETURN(ResolvedStream s,
                          Resolve(deps, request.validation().stream(), "validation.stream"));
-    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> acquisitions, ReadStream(deps, s));
+    GTB_ASSIGN_OR_RETURN(std::vector<v1::Acquisition> acquisitions,
+                         ReadStream(deps, s, request, &budget));
     v1::FusionSource validation = request.validation();
     // Validation rows need no covariance.
     validation.mutable_default_covariance()->Clear();
