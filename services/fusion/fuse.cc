@@ -154,13 +154,18 @@ class Fusion {
     FuseOutput out;
     Pass(decision, &used, &out.report);
     if (settings_.regate_with_smoothed) {
+      std::vector<float> d2(events.size(), 0.0f);
+      std::vector<uint8_t> dof(events.size(), 0);
       for (size_t i = 0; i < events.size(); ++i) {
         const Event& e = events[i];
         WithMeasurement(e, smoother_.node_state(e.node), [&](const auto& m) {
-          decision[i] = Mahalanobis2(m, smoother_.node_covariance(e.node)) <= Gate(m) ? kAccept
-                                                                                       : kReject;
+          const double d = Mahalanobis2(m, smoother_.node_covariance(e.node));
+          decision[i] = d <= Gate(m) ? kAccept : kReject;
+          d2[i] = static_cast<float>(d);
+          dof[i] = static_cast<uint8_t>(Rows(m.y));
         });
       }
+      if (settings_.regate_window_s > 0) RejectInconsistentRuns(d2, dof, &decision);
       Pass(decision, &used, &out.report);
     }
     Report(used, &out.report);
@@ -181,6 +186,56 @@ class Fusion {
   static double Mahalanobis2(const L& m, const Mat& P) {
     const auto S = (m.H * P * m.H.transpose() + m.R).eval();
     return m.y.dot(S.ldlt().solve(m.y));
+  }
+
+  // The run test of FuseSettings::regate_window_s. The yardstick is each
+  // source's own median d^2 / dof (over the median of chi^2(dof) / dof, so a
+  // typical window scores ~1), not the chi^2: distances against the smoothed
+  // estimate run below it (the estimate took each row in), a source's stated
+  // noise can be generous throughout (the wheels' slip allowance is ~30x the
+  // real variance in the simulation, hiding a slip completely), and
+  // neighbouring residuals are correlated, so a window sum is not chi^2
+  // anyway. The median is not moved by the runs it is meant to find.
+  // Simulation: healthy windows score ~1-2 (90 % quantile; pose sources' at
+  // most ~4), the wheel slip's ~80; a car's wheels in turns up to ~45.
+  void RejectInconsistentRuns(const std::vector<float>& d2, const std::vector<uint8_t>& dof,
+                              std::vector<uint8_t>* decision) const {
+    const std::vector<Event>& events = prep_.events;
+    const int64_t half_ns = static_cast<int64_t>(0.5e9 * settings_.regate_window_s);
+    std::vector<std::vector<size_t>> rows_of(prep_.reports.size());
+    for (size_t i = 0; i < events.size(); ++i) {
+      if ((*decision)[i] == kAccept) rows_of[events[i].source].push_back(i);
+    }
+    std::vector<uint8_t> out = *decision;
+    for (const std::vector<size_t>& rows : rows_of) {
+      if (rows.size() < 20) continue;  // too few for a typical misfit
+      std::vector<double> per_dof;
+      per_dof.reserve(rows.size());
+      for (const size_t i : rows) per_dof.push_back(d2[i] / dof[i]);
+      std::nth_element(per_dof.begin(), per_dof.begin() + per_dof.size() / 2, per_dof.end());
+      const int k = dof[rows.front()];  // one kind per source
+      const double scale = per_dof[per_dof.size() / 2] / (gtbench::ChiSquareQuantile(0.5, k) / k);
+      if (!(scale > 0)) continue;
+      // Window [lo, hi) of the source's accepted rows around row r.
+      size_t lo = 0, hi = 0;
+      double sum = 0;
+      int sum_dof = 0;
+      for (size_t r = 0; r < rows.size(); ++r) {
+        const int64_t t = events[rows[r]].t_ns;
+        while (hi < rows.size() && events[rows[hi]].t_ns <= t + half_ns) {
+          sum += d2[rows[hi]] / scale;
+          sum_dof += dof[rows[hi]];
+          ++hi;
+        }
+        while (events[rows[lo]].t_ns < t - half_ns) {
+          sum -= d2[rows[lo]] / scale;
+          sum_dof -= dof[rows[lo]];
+          ++lo;
+        }
+        if (hi - lo >= 3 && sum > settings_.regate_window_ratio * sum_dof) out[rows[r]] = kReject;
+      }
+    }
+    *decision = std::move(out);
   }
 
   template <class Fn>

@@ -22,6 +22,16 @@ struct FuseSettings {
   bool planar = true;             // SE(2) + (v, omega); else SE(3) + twist
   double gate_probability = 0.99;  // a row whose innovation is beyond this chi^2 quantile is gated
   bool regate_with_smoothed = true;
+  // Re-gating also looks at runs: a source's rows within regate_window_s of
+  // a row, each passing on its own, can still be jointly off (a wheel slip:
+  // 15 % on one wheel is ~1.5 sigma of the slip allowance per reading, yet
+  // fitted as it is it biased the wheel scale by 0.3 % over the whole run).
+  // A run whose mean d^2 / dof is above regate_window_ratio times the
+  // source's typical one is rejected for pass 2. 0 s: single rows only.
+  // 40: the simulated slip scores ~80, a car's wheels in sharp turns up to
+  // ~45 (KITTI 00 at ~10 m/s: 38 healthy rows rejected at 40, 700 at 8).
+  double regate_window_s = 1.0;
+  double regate_window_ratio = 40.0;
   MotionNoise motion;
   OdometryNoise odometry;
   double wheel_param_prior_std = 0.02;  // of the wheel scale and base factor (1 nominal)

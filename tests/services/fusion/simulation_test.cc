@@ -97,6 +97,33 @@ TEST(SimulationTest, EstimatesClockOffsetsAndDrift) {
   EXPECT_NE(sim.inputs.pose6[0].clock.offset_ns, 0);
 }
 
+// The left wheel slips 15 % for 6 s (300 readings at 50 Hz). Each reading
+// is within the slip allowance, but fitted they pulled the wheel scale to
+// 1.0167 (true 0.204 / 0.200 = 1.02) and the odometry-only stretch that
+// follows drifted by ~46 mm; the run test rejects them for pass 2.
+TEST(SimulationTest, AWheelSlipIsRejectedNotFitted) {
+  Simulation sim = Simulate(SimConfig{});
+  FuseSettings settings;
+  ASSERT_TRUE(EstimateClocks(&sim.inputs, settings).ok());
+  const absl::StatusOr<FuseOutput> out = FuseSources(sim.inputs, settings);
+  ASSERT_TRUE(out.ok()) << out.status();
+  const SourceReport& wheels = out->report.sources[2];
+  std::printf("  wheels: %zu gated, scale %.4f\n", wheels.rows_gated,
+              out->report.wheel_scale_and_base.x());
+  EXPECT_NEAR(out->report.wheel_scale_and_base.x(), 1.02, 0.001);
+  EXPECT_GE(wheels.rows_gated, 270u);
+  EXPECT_LE(wheels.rows_gated, 300u + 100u);  // the slip's edges, not healthy stretches
+
+  // Without impairments no wheel run is rejected.
+  SimConfig clean;
+  clean.impairments = false;
+  Simulation healthy = Simulate(clean);
+  ASSERT_TRUE(EstimateClocks(&healthy.inputs, settings).ok());
+  const absl::StatusOr<FuseOutput> fused = FuseSources(healthy.inputs, settings);
+  ASSERT_TRUE(fused.ok()) << fused.status();
+  EXPECT_LE(fused->report.sources[2].rows_gated, fused->report.sources[2].rows / 100);
+}
+
 TEST(SimulationTest, SpatialModelAlsoBeatsTheSources) {
   SimConfig cfg;
   cfg.duration_s = 60;
