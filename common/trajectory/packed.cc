@@ -4,6 +4,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "common/trajectory/raw_bytes.h"
 
 namespace gtbench {
 namespace {
@@ -13,17 +14,8 @@ constexpr uint32_t kVersion = 1;
 constexpr uint32_t kFlagStamps = 1;
 constexpr size_t kHeaderBytes = 4 + 4 + 4 + 8;
 
-template <typename T>
-void Append(std::string* out, const T& value) {
-  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <typename T>
-T Load(const char* p) {
-  T value;
-  std::memcpy(&value, p, sizeof(T));
-  return value;
-}
+using internal::AppendRaw;
+using internal::LoadRaw;
 
 }  // namespace
 
@@ -36,9 +28,9 @@ std::string PackTrajectory(const Trajectory& trajectory) {
   std::string out;
   out.reserve(kHeaderBytes + n * ((stamps ? 8 : 0) + 12 * 8));
   out.append(kMagic, 4);
-  Append(&out, kVersion);
-  Append(&out, stamps ? kFlagStamps : 0u);
-  Append(&out, n);
+  AppendRaw(&out, kVersion);
+  AppendRaw(&out, stamps ? kFlagStamps : 0u);
+  AppendRaw(&out, n);
   if (stamps) out.append(reinterpret_cast<const char*>(trajectory.stamps_ns.data()), n * 8);
   for (const auto& p : trajectory.positions) out.append(reinterpret_cast<const char*>(p.data()), 24);
   for (const auto& R : trajectory.rotations) {
@@ -52,12 +44,12 @@ absl::StatusOr<Trajectory> UnpackTrajectory(std::string_view bytes) {
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, 4) != 0) {
     return absl::DataLossError("packed trajectory: bad header");
   }
-  const auto version = Load<uint32_t>(bytes.data() + 4);
+  const auto version = LoadRaw<uint32_t>(bytes.data() + 4);
   if (version != kVersion) {
     return absl::DataLossError(absl::StrCat("packed trajectory: unknown version ", version));
   }
-  const bool stamps = (Load<uint32_t>(bytes.data() + 8) & kFlagStamps) != 0;
-  const auto n = Load<uint64_t>(bytes.data() + 12);
+  const bool stamps = (LoadRaw<uint32_t>(bytes.data() + 8) & kFlagStamps) != 0;
+  const auto n = LoadRaw<uint64_t>(bytes.data() + 12);
   const uint64_t per_pose = (stamps ? 8 : 0) + 12 * 8;
   if (n > (bytes.size() - kHeaderBytes) / per_pose ||
       bytes.size() != kHeaderBytes + n * per_pose) {
@@ -72,7 +64,7 @@ absl::StatusOr<Trajectory> UnpackTrajectory(std::string_view bytes) {
     p += n * 8;
   }
   for (uint64_t i = 0; i < n; ++i, p += 24) {
-    trajectory.positions.emplace_back(Load<double>(p), Load<double>(p + 8), Load<double>(p + 16));
+    trajectory.positions.emplace_back(LoadRaw<double>(p), LoadRaw<double>(p + 8), LoadRaw<double>(p + 16));
   }
   for (uint64_t i = 0; i < n; ++i, p += 72) {
     Eigen::Matrix<double, 3, 3, Eigen::RowMajor> row_major;

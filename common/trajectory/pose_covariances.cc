@@ -11,6 +11,7 @@
 
 #include "common/strings/str_cat.h"
 #include "common/text/text_fields.h"
+#include "common/trajectory/raw_bytes.h"
 
 namespace gtbench {
 namespace {
@@ -57,17 +58,8 @@ std::optional<std::string> BlockProblem(const double* c, int dim) {
   return std::nullopt;
 }
 
-template <typename T>
-void Append(std::string* out, const T& value) {
-  out->append(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-template <typename T>
-T Load(const char* p) {
-  T value;
-  std::memcpy(&value, p, sizeof(T));
-  return value;
-}
+using internal::AppendRaw;
+using internal::LoadRaw;
 
 // from_chars takes "nan" and "inf" too, so the message can say which.
 bool ParseNumber(std::string_view field, double* value) {
@@ -199,9 +191,9 @@ std::string PackPoseCovariances(const PoseCovariances& covariances) {
   std::string out;
   out.reserve(kHeaderBytes + covariances.values.size() * 8);
   out.append(kMagic, 4);
-  Append(&out, kVersion);
-  Append(&out, static_cast<uint32_t>(covariances.dim));
-  Append(&out, n);
+  AppendRaw(&out, kVersion);
+  AppendRaw(&out, static_cast<uint32_t>(covariances.dim));
+  AppendRaw(&out, n);
   out.append(reinterpret_cast<const char*>(covariances.values.data()),
              covariances.values.size() * sizeof(double));
   return out;
@@ -211,12 +203,12 @@ absl::StatusOr<PoseCovariances> UnpackPoseCovariances(std::string_view bytes) {
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, 4) != 0) {
     return absl::DataLossError("packed covariances: bad header");
   }
-  const auto version = Load<uint32_t>(bytes.data() + 4);
+  const auto version = LoadRaw<uint32_t>(bytes.data() + 4);
   if (version != kVersion) {
     return absl::DataLossError(StrCat("packed covariances: unknown version ", version));
   }
-  const auto dim = Load<uint32_t>(bytes.data() + 8);
-  const auto n = Load<uint64_t>(bytes.data() + 12);
+  const auto dim = LoadRaw<uint32_t>(bytes.data() + 8);
+  const auto n = LoadRaw<uint64_t>(bytes.data() + 12);
   if (dim != 3 && dim != 6) {
     return absl::DataLossError(StrCat("packed covariances: dim ", dim));
   }

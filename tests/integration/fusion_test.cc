@@ -340,6 +340,15 @@ TEST_F(FusionTest, GatewayToFusionToANewGroundTruthVersionThatRescores) {
   ASSERT_EQ(result.sources_size(), 3);
   EXPECT_EQ(result.sources(0).stream(), "datasets/arena/streams/prism-p0");
   EXPECT_GE(result.sources(0).triplets_accepted(), 30);
+  // The session's distance table: the rig's 534.4, 503.5, 412.5 mm, with
+  // the spread of 0.7 mm per-axis prism noise (~1 mm per distance).
+  ASSERT_EQ(result.sources(0).prism_distance_mean_m_size(), 3);
+  const double rig_mm[3] = {534.4, 503.5, 412.5};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(result.sources(0).prism_distance_mean_m(k) * 1e3, rig_mm[k], 0.5);
+    EXPECT_GT(result.sources(0).prism_distance_std_m(k) * 1e3, 0.3);
+    EXPECT_LT(result.sources(0).prism_distance_std_m(k) * 1e3, 2.0);
+  }
   EXPECT_GE(result.sources(1).rows_gated(), 3);  // the three iSpace outliers
   const auto report = nlohmann::json::parse(result.report_json());
   EXPECT_NEAR(report["wheel_scale"].get<double>(), 1.01, 0.004);

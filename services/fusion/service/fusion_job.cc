@@ -281,6 +281,10 @@ absl::StatusOr<v1::FusionResult> RunFusion(const v1::FusionRequest& request,
         report.set_triplets_reordered(prisms.report.reordered);
         report.set_triplets_rejected(prisms.report.rejected_distance +
                                      prisms.report.rejected_order);
+        for (int k = 0; k < 3; ++k) {
+          report.add_prism_distance_mean_m(prisms.report.mean_distance_m(k));
+          report.add_prism_distance_std_m(prisms.report.std_distance_m(k));
+        }
         extra_reports.push_back(report);
         inputs.pose6.push_back(std::move(prisms.poses));
         break;
