@@ -1,18 +1,18 @@
 #include "common/operations/operations_service.h"
 
-#include <charconv>
 #include <chrono>
 #include <thread>
 
 #include "common/server/grpc_status.h"
 #include "common/server/pagination.h"
+#include "common/server/resource_name.h"
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
 
 namespace gtbench {
 namespace {
 
-constexpr std::string_view kPrefix = "operations/";
+constexpr std::string_view kPrefix = "operations/";  // of the names we make
 constexpr int64_t kDefaultWaitMs = 10'000;
 constexpr int64_t kMaxWaitMs = 60'000;
 
@@ -23,17 +23,7 @@ absl::Status NotFound(std::string_view name) {
 }  // namespace
 
 absl::StatusOr<int64_t> ParseOperationName(std::string_view name, std::string_view field) {
-  int64_t id = 0;
-  if (name.substr(0, kPrefix.size()) == kPrefix) {
-    const std::string_view digits = name.substr(kPrefix.size());
-    auto [ptr, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-    if (ec == std::errc() && ptr == digits.data() + digits.size() && id > 0 &&
-        digits.front() != '0') {
-      return id;
-    }
-  }
-  return absl::InvalidArgumentError(
-      StrCat(field, ": ", QuoteForMessage(name), " is not an operation name (operations/{id})"));
+  return ParseNumericResourceName(name, "operations/{id}", field);
 }
 
 v1::Operation OperationToProto(const Operation& op) {

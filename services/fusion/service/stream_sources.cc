@@ -6,6 +6,7 @@
 #include <optional>
 #include <vector>
 
+#include "common/geometry/angles.h"
 #include "common/geometry/se3.h"
 #include "common/geometry/so3.h"
 #include "common/status/status_macros.h"
@@ -206,7 +207,7 @@ absl::StatusOr<Source<Pose3Row>> Pose3Source(const v1::FusionSource& source,
     row.stamp_ns = RowStamp(source, a);
     row.x = p.x_m();
     row.y = p.y_m();
-    row.theta = std::remainder(p.theta_rad(), 2 * M_PI);
+    row.theta = WrapAngle(p.theta_rad());
     GTB_ASSIGN_OR_RETURN(row.covariance,
                          CovarianceOrDefault<3>(p.covariance(), source, Where(source, a)));
     out.rows.push_back(row);
@@ -395,14 +396,14 @@ absl::StatusOr<GtLaserStreamResult> GtLaserSource(
   std::vector<SE2> T_world_lasers;
   for (size_t l = 0; l < n; ++l) {
     T_world_lasers.push_back(
-        SE2{{spec.laser_x_m(l), spec.laser_y_m(l)}, std::remainder(spec.laser_theta_rad(l), 2 * M_PI)});
+        SE2{{spec.laser_x_m(l), spec.laser_y_m(l)}, WrapAngle(spec.laser_theta_rad(l))});
   }
   GtLaserOptions options;
   options.hull.length_m = spec.hull_length_m();
   options.hull.width_m = spec.hull_width_m();
   options.hull.center_body_m = {spec.hull_center_x_m(), spec.hull_center_y_m()};
   const SE2 initial{{spec.initial_x_m(), spec.initial_y_m()},
-                    std::remainder(spec.initial_theta_rad(), 2 * M_PI)};
+                    WrapAngle(spec.initial_theta_rad())};
   const int64_t window =
       spec.frame_window_ns() != 0 ? spec.frame_window_ns() : kDefaultFrameWindowNs;
   if (window <= 0) {
