@@ -550,6 +550,37 @@ TEST_F(FusionTest, BadRequestsNameTheFieldAndQueueNothing) {
   get.set_name("operations/0x1");
   EXPECT_EQ(operations_->GetOperation(curator_->Context().get(), get, &after).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
+  // A 1 MiB name: refused with a short, escaped message.
+  get.set_name("operations/" + std::string(1 << 20, '7'));
+  const grpc::Status huge = operations_->GetOperation(curator_->Context().get(), get, &after);
+  EXPECT_EQ(huge.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_LT(huge.error_message().size(), 300u);
+  v1::WaitOperationRequest wait;
+  wait.set_name(op.name());
+  wait.set_timeout_ms(-1);
+  EXPECT_EQ(operations_->WaitOperation(curator_->Context().get(), wait, &after).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  // A request id with a control character, or of 1 MiB: refused, nothing queued.
+  for (const std::string& id : {std::string("run\x1b[2J"), std::string(1 << 20, 'r')}) {
+    v1::Operation refused;
+    const grpc::Status status = Start(Request(), id, &refused);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(status.error_message().find("request_id"), std::string::npos);
+    EXPECT_LT(status.error_message().size(), 300u);
+  }
+  // A submitter cannot cancel (or learn of) a curator's operation.
+  const std::string bob = curator_->CreateToken("bob", v1::ROLE_SUBMITTER);
+  auto as_bob = ContextWithToken(bob);
+  EXPECT_EQ(operations_->CancelOperation(as_bob.get(), cancel, &after).error_code(),
+            grpc::StatusCode::NOT_FOUND);
+  // Anonymous callers are refused outright.
+  v1::ListOperationsRequest anonymous_list;
+  v1::ListOperationsResponse nothing;
+  grpc::ClientContext anonymous;
+  EXPECT_EQ(operations_->ListOperations(&anonymous, anonymous_list, &nothing).error_code(),
+            grpc::StatusCode::UNAUTHENTICATED);
+  ASSERT_TRUE(operations_->ListOperations(curator_->Context().get(), list, &listed).ok());
+  EXPECT_EQ(listed.operations_size(), 1);  // only the failed run above
 }
 
 }  // namespace
