@@ -180,19 +180,31 @@ absl::StatusOr<Operation> OperationStore::Create(std::string_view kind, std::str
                                  kColumns),
                           params));
   if (!inserted.empty()) return FromRow(inserted.rows[0]);
+  GTB_ASSIGN_OR_RETURN(std::optional<Operation> first,
+                       FindRepeat(kind, creator, request, request_id));
+  if (!first) return absl::InternalError("operations: insert conflicted on nothing");
+  return *first;
+}
+
+absl::StatusOr<std::optional<Operation>> OperationStore::FindRepeat(std::string_view kind,
+                                                                    std::string_view creator,
+                                                                    std::string_view request,
+                                                                    std::string_view request_id) {
+  if (request_id.empty()) return std::optional<Operation>();
+  GTB_ASSIGN_OR_RETURN(sql::PooledConnection connection, pool_->Acquire());
   GTB_ASSIGN_OR_RETURN(
       sql::Result existing,
       connection->Execute(StrCat("SELECT ", kColumns,
                                  " FROM operations WHERE creator = ?1 AND request_id = ?2"),
                           sql::Params().Text(creator).Text(request_id)));
-  if (existing.empty()) return absl::InternalError("operations: insert conflicted on nothing");
+  if (existing.empty()) return std::optional<Operation>();
   GTB_ASSIGN_OR_RETURN(Operation first, FromRow(existing.rows[0]));
   if (first.kind != kind || first.request != request) {
     return absl::AlreadyExistsError(
         StrCat("request_id: operations/", first.id,
                " was started with this id and another request"));
   }
-  return first;
+  return std::optional<Operation>(std::move(first));
 }
 
 absl::StatusOr<Operation> OperationStore::Get(int64_t id) {

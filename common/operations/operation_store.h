@@ -50,6 +50,14 @@ class OperationStore {
   // state), and ALREADY_EXISTS when its request differs.
   absl::StatusOr<Operation> Create(std::string_view kind, std::string_view creator,
                                    std::string_view request, std::string_view request_id = {});
+  // The operation a repeated Create would return: nullopt when `request_id`
+  // is empty or new; ALREADY_EXISTS when it was used with another request.
+  // Services ask first, so a repeat is answered even when the request would
+  // no longer pass their checks (its outputs now exist).
+  absl::StatusOr<std::optional<Operation>> FindRepeat(std::string_view kind,
+                                                      std::string_view creator,
+                                                      std::string_view request,
+                                                      std::string_view request_id);
   absl::StatusOr<Operation> Get(int64_t id);
   // Newest first, ids below `before_id` (0: from the newest); `creator` and
   // `kind` filter when not empty.

@@ -3,6 +3,10 @@
 #include <chrono>
 #include <thread>
 
+#include <google/protobuf/any.pb.h>
+
+#include "common/server/deterministic_bytes.h"
+
 #include "common/server/grpc_status.h"
 #include "common/server/pagination.h"
 #include "common/server/resource_name.h"
@@ -21,6 +25,28 @@ absl::Status NotFound(std::string_view name) {
 }
 
 }  // namespace
+
+grpc::Status StartOperation(OperationStore& store, OperationRunner& runner, std::string_view kind,
+                            const Authenticated& caller, const google::protobuf::Message& request,
+                            std::string_view request_id,
+                            const std::function<absl::Status()>& check, v1::Operation* response) {
+  GTB_GRPC_RETURN_IF_ERROR(CheckText(request_id, "request_id", {128, true, false}));
+  google::protobuf::Any any;
+  any.PackFrom(request);
+  const std::string bytes = DeterministicBytes(any);
+  GTB_GRPC_ASSIGN_OR_RETURN(std::optional<Operation> repeat,
+                            store.FindRepeat(kind, caller.principal.name, bytes, request_id));
+  if (repeat) {
+    *response = OperationToProto(*repeat);
+    return grpc::Status::OK;
+  }
+  GTB_GRPC_RETURN_IF_ERROR(check());
+  GTB_GRPC_ASSIGN_OR_RETURN(Operation op,
+                            store.Create(kind, caller.principal.name, bytes, request_id));
+  runner.Notify();
+  *response = OperationToProto(op);
+  return grpc::Status::OK;
+}
 
 absl::StatusOr<int64_t> ParseOperationName(std::string_view name, std::string_view field) {
   return ParseNumericResourceName(name, "operations/{id}", field);

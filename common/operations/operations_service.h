@@ -3,8 +3,15 @@
 // (the same NOT_FOUND as an absent one).
 #pragma once
 
+#include <functional>
+
+#include <google/protobuf/any.pb.h>
+#include <google/protobuf/message.h>
+
 #include "common/auth/authenticator.h"
+#include "common/operations/operation_runner.h"
 #include "common/operations/operation_store.h"
+#include "common/strings/str_cat.h"
 #include "gtbench/v1/operations.grpc.pb.h"
 
 namespace gtbench {
@@ -12,6 +19,41 @@ namespace gtbench {
 v1::Operation OperationToProto(const Operation& op);
 // "operations/{id}"; `field` names the request field in errors.
 absl::StatusOr<int64_t> ParseOperationName(std::string_view name, std::string_view field);
+
+// What every Start call does: a repeated `request_id` (same caller, same
+// request) answers with the first operation at once, even when the request
+// would no longer pass `check` (its outputs exist now); otherwise `check`
+// runs and, when it passes, the request (packed in an Any, serialized
+// deterministically so equal requests compare equal) is queued and the
+// runner woken.
+grpc::Status StartOperation(OperationStore& store, OperationRunner& runner, std::string_view kind,
+                            const Authenticated& caller, const google::protobuf::Message& request,
+                            std::string_view request_id,
+                            const std::function<absl::Status()>& check, v1::Operation* response);
+
+// A runner handler for operations whose request is a `Request`: the stored
+// Any unpacked, `run(request, op, progress)` called with progress going to
+// the operation's reports, its result packed as the response.
+template <typename Request, typename Run>
+OperationHandler TypedOperationHandler(Run run) {
+  return [run = std::move(run)](const Operation& op,
+                                OperationContext& context) -> absl::StatusOr<std::string> {
+    google::protobuf::Any any;
+    Request request;
+    if (!any.ParseFromString(op.request) || !any.UnpackTo(&request)) {
+      return absl::InternalError(StrCat("the stored request is not a ",
+                                        Request::descriptor()->full_name()));
+    }
+    auto progress = [&](double done, std::string_view stage) {
+      return context.Report(done, stage);
+    };
+    auto result = run(request, op, progress);
+    if (!result.ok()) return result.status();
+    google::protobuf::Any response;
+    response.PackFrom(*result);
+    return response.SerializeAsString();
+  };
+}
 
 class OperationsServiceImpl final : public v1::OperationsService::Service {
  public:

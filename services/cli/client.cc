@@ -74,6 +74,7 @@ std::unique_ptr<Client> Client::Connect(const ConnectionFlags& flags, int* error
   client->ingestion_ = v1::IngestionService::NewStub(channel);
   client->operations_ = v1::OperationsService::NewStub(channel);
   client->fusion_ = v1::FusionService::NewStub(channel);
+  client->registration_ = v1::RegistrationService::NewStub(channel);
   client->timeout_s_ = flags.timeout_s;
   return client;
 }

@@ -12,6 +12,7 @@
 #include "gtbench/v1/ingestion.grpc.pb.h"
 #include "gtbench/v1/fusion.grpc.pb.h"
 #include "gtbench/v1/operations.grpc.pb.h"
+#include "gtbench/v1/registration.grpc.pb.h"
 #include "gtbench/v1/scoring.grpc.pb.h"
 
 namespace gtbench::cli {
@@ -40,6 +41,7 @@ class Client {
   v1::IngestionService::Stub& ingestion() { return *ingestion_; }
   v1::OperationsService::Stub& operations() { return *operations_; }
   v1::FusionService::Stub& fusion() { return *fusion_; }
+  v1::RegistrationService::Stub& registration() { return *registration_; }
 
  private:
   std::unique_ptr<v1::ScoringService::Stub> stub_;
@@ -47,6 +49,7 @@ class Client {
   std::unique_ptr<v1::IngestionService::Stub> ingestion_;
   std::unique_ptr<v1::OperationsService::Stub> operations_;
   std::unique_ptr<v1::FusionService::Stub> fusion_;
+  std::unique_ptr<v1::RegistrationService::Stub> registration_;
   std::string token_;
   double timeout_s_ = 600;
 };

@@ -49,7 +49,9 @@ int main(int argc, char** argv) {
   // The offline cloud commands live in gtbench-register too (no PCL here);
   // it sees the command name as its first argument.
   if (argc >= 2 && (std::strcmp(argv[1], "cloud-stats") == 0 ||
-                    std::strcmp(argv[1], "filter") == 0 || std::strcmp(argv[1], "assemble") == 0)) {
+                    std::strcmp(argv[1], "filter") == 0 || std::strcmp(argv[1], "assemble") == 0 ||
+                    std::strcmp(argv[1], "reconstruct") == 0 ||
+                    std::strcmp(argv[1], "control-points") == 0)) {
     return RunHelperBinary("register", 1, argc, argv);
   }
   const std::string_view command = gtbench::cli::SelectedCommand(argc, argv);

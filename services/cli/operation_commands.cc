@@ -1,5 +1,6 @@
-// fusion start and operation get|list|wait|cancel: FusionService and
-// OperationsService from the command line.
+// fusion start, registration start and operation get|list|wait|cancel:
+// the services that start operations, and OperationsService, from the
+// command line.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -22,14 +23,21 @@ nlohmann::json OperationJson(const v1::Operation& op) {
   plain.clear_response();
   nlohmann::json out = MessageToJson(plain);
   out["state"] = EnumValueName(*v1::OperationState_descriptor()->FindValueByNumber(op.state()));
-  v1::FusionRequest request;
-  if (op.request().UnpackTo(&request)) out["request"] = MessageToJson(request);
+  v1::FusionRequest fusion_request;
+  v1::SequenceRegistrationRequest registration_request;
+  if (op.request().UnpackTo(&fusion_request)) out["request"] = MessageToJson(fusion_request);
+  if (op.request().UnpackTo(&registration_request)) {
+    out["request"] = MessageToJson(registration_request);
+  }
   v1::FusionResult result;
+  v1::SequenceRegistrationResult registered;
   if (op.has_response() && op.response().UnpackTo(&result)) {
     nlohmann::json response = MessageToJson(result);
     response.erase("report_json");
     response["report"] = nlohmann::json::parse(result.report_json(), nullptr, false);
     out["response"] = std::move(response);
+  } else if (op.has_response() && op.response().UnpackTo(&registered)) {
+    out["response"] = MessageToJson(registered);
   }
   return out;
 }
@@ -53,6 +61,22 @@ void PrintOperation(const v1::Operation& op) {
       std::printf("  %s  %s  rows %lld  used %lld  gated %lld\n", Shown(s.stream()).c_str(),
                   Shown(s.kind()).c_str(), static_cast<long long>(s.rows()),
                   static_cast<long long>(s.rows_used()), static_cast<long long>(s.rows_gated()));
+    }
+  }
+  v1::SequenceRegistrationResult registered;
+  if (op.has_response() && op.response().UnpackTo(&registered)) {
+    std::printf("  %d scans -> %s%s", registered.scans_size(),
+                Shown(registered.pose_stream()).c_str(),
+                registered.already_published() ? " (already published)" : "");
+    if (!registered.map_stream().empty()) {
+      std::printf(", map %s (%llu points)", Shown(registered.map_stream()).c_str(),
+                  static_cast<unsigned long long>(registered.map_points()));
+    }
+    std::printf("\n");
+    for (const auto& p : registered.pairs()) {
+      std::printf("  %d <- %d  fitness %.3f  rmse %.4f m  residual %.4f -> %.4f m%s\n", p.i(),
+                  p.j(), p.fitness(), p.inlier_rmse(), p.residual_sequential_m(),
+                  p.residual_optimized_m(), p.used() ? "" : "  (not used)");
     }
   }
 }
@@ -87,17 +111,18 @@ grpc::Status WaitUntilDone(Client& client, const std::string& name, double limit
   }
 }
 
-}  // namespace
-
-int FusionStart(const Flags& f) {
+// A start call whose request comes from a JSON file: parse, call, and with
+// --wait follow the operation to its end.
+template <typename Start, typename Call>
+int StartOperation(const Flags& f, std::string_view what, Call call) {
   auto text = Slurp(f.request_file);
   if (!text) return Usage("--request: cannot read " + f.request_file);
-  v1::StartFusionRequest request;
+  Start request;
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;
   auto parsed = google::protobuf::util::JsonStringToMessage(*text, request.mutable_request(), options);
   if (!parsed.ok()) {
-    std::cerr << "gtbench: " << f.request_file << ": not a FusionRequest: "
+    std::cerr << "gtbench: " << f.request_file << ": not a " << what << ": "
               << Shown(std::string(parsed.message())) << "\n";
     return kExitBadInput;
   }
@@ -106,13 +131,30 @@ int FusionStart(const Flags& f) {
   auto client = Client::Connect(f.connection, &error);
   if (!client) return error;
   v1::Operation op;
-  auto status = client->fusion().StartFusion(client->Context().get(), request, &op);
+  auto status = call(*client, request, &op);
   if (!status.ok()) return ReportRpcError(status);
   if (f.wait && !op.done()) {
     status = WaitUntilDone(*client, op.name(), 0, &op);
     if (!status.ok()) return ReportRpcError(status);
   }
   return Show(f, op, f.wait);
+}
+
+}  // namespace
+
+int FusionStart(const Flags& f) {
+  return StartOperation<v1::StartFusionRequest>(
+      f, "FusionRequest", [](Client& client, const v1::StartFusionRequest& r, v1::Operation* op) {
+        return client.fusion().StartFusion(client.Context().get(), r, op);
+      });
+}
+
+int RegistrationStart(const Flags& f) {
+  return StartOperation<v1::StartSequenceRegistrationRequest>(
+      f, "SequenceRegistrationRequest",
+      [](Client& client, const v1::StartSequenceRegistrationRequest& r, v1::Operation* op) {
+        return client.registration().StartSequenceRegistration(client.Context().get(), r, op);
+      });
 }
 
 int OperationGet(const Flags& f) {

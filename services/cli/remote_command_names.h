@@ -27,6 +27,7 @@ inline constexpr RemoteCommandName kRemoteCommandNames[] = {
     {"cloud", "export stored point clouds"},
     {"import", "import scans, trajectories, RAWSEEDS GT, ROS 2 bags"},
     {"fusion", "fuse a dataset's streams into a new GT version, on the server"},
+    {"registration", "register a pair, or a dataset's scan sequence, on the server"},
     {"operation", "long jobs on the server: get, list, wait for, cancel"},
 };
 

@@ -301,6 +301,36 @@ void BuildFusion(CLI::App* fusion, const Builder& b) {
   b.On(start, FusionStart, "print the operation as JSON");
 }
 
+void BuildRegistration(CLI::App* registration, const Builder& b) {
+  auto& f = b.f;
+  registration->require_subcommand(1);
+  CLI::App* start = registration->add_subcommand(
+      "start", "register a dataset's scan sequence (curator); the request is a JSON file");
+  start->add_option("--request", f->request_file,
+                    "gtbench.v1.SequenceRegistrationRequest in proto3 JSON (scans, poseStream, ...)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  start->add_option("--request-id", f->request_id,
+                    "idempotency: the same id again returns the first operation");
+  start->add_flag("--wait", f->wait, "wait until the operation is done; exit 3 when it failed");
+  b.On(start, RegistrationStart, "print the operation as JSON");
+  CLI::App* pair = registration->add_subcommand(
+      "pair", "register --source onto --target on the server (files sent inline), or a --request");
+  pair->add_option("--request", f->request_file,
+                   "gtbench.v1.RegisterPairRequest in proto3 JSON (stored scans, settings)")
+      ->check(CLI::ExistingFile);
+  pair->add_option("--source", f->source, "cloud to move (PCD, PLY, CSV, VTK, .3d)");
+  pair->add_option("--target", f->target, "cloud to align onto");
+  pair->add_option("--init", f->init, "4x4 T_target_source to start from (16 numbers)");
+  pair->add_option("--method", f->reg_method, "icp|plane|gicp")->capture_default_str();
+  pair->add_option("--max-corr", f->max_corr, "correspondence distance(s), m: D[,D...] phases");
+  pair->add_option("--max-iterations", f->max_iterations, "per phase (0: 64)");
+  pair->add_option("--voxel", f->voxel, "voxel grid first, m (0: none)");
+  pair->add_flag("--global", f->global, "FPFH + RANSAC first (no initial guess needed)");
+  pair->add_option("--threads", f->threads, "threads (the server caps them)");
+  b.On(pair, RegistrationPair, "print the result as JSON (transform, converged, fitness, ...)");
+}
+
 void BuildOperation(CLI::App* operation, const Builder& b) {
   auto& f = b.f;
   operation->require_subcommand(1);
@@ -325,7 +355,7 @@ void BuildOperation(CLI::App* operation, const Builder& b) {
 constexpr void (*kBuilders[])(CLI::App*, const Builder&) = {
     BuildBenchmark, BuildSequence, BuildSubmit,      BuildSubmission, BuildLeaderboard,
     BuildToken,     BuildDataset,  BuildStream,      BuildAcquisitions, BuildCloud,
-    BuildImport,    BuildFusion,   BuildOperation,
+    BuildImport,    BuildFusion,   BuildRegistration, BuildOperation,
 };
 static_assert(std::size(kBuilders) == std::size(kRemoteCommandNames));
 

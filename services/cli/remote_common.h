@@ -49,6 +49,11 @@ struct Flags {
   DatasetFlags data;
   std::string request_file, request_id, kind;  // fusion start, operation list
   double wait_s = 0;                           // operation wait: at most this long (0: no limit)
+  // registration pair: the files (or a --request), as `register pair` names them
+  std::string source, target, init, max_corr, reg_method = "gicp";
+  int max_iterations = 0, threads = 0;
+  double voxel = 0;
+  bool global = false;
 };
 
 // Prints "gtbench: message" and returns kExitUsage.
@@ -104,6 +109,8 @@ int StreamList(const Flags& f);
 int AcquisitionsList(const Flags& f);
 int CloudExport(const Flags& f);
 int FusionStart(const Flags& f);
+int RegistrationStart(const Flags& f);
+int RegistrationPair(const Flags& f);
 int OperationGet(const Flags& f);
 int OperationList(const Flags& f);
 int OperationWait(const Flags& f);

@@ -11,7 +11,7 @@ gtb_library(gtb_ingestion_store
 # The gRPC adapter: message conversions and payload checks, the Push
 # session, reads and export.
 gtb_library(gtb_ingestion_grpc
-  SOURCES ingestion_proto.cc ingestion_service.cc push_session.cc
+  SOURCES ingestion_proto.cc ingestion_service.cc push_session.cc stored_acquisitions.cc
   DEPS gtb_ingestion_store gtb_cloud_codec gtb_pointcloud gtb_trajectory gtb_auth_grpc
        gtb_server_common gtb_resource_names gtb_protos)
 

@@ -3,9 +3,8 @@
 #include <cmath>
 #include <limits>
 
-#include <google/protobuf/io/coded_stream.h>
-#include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
+#include "common/server/deterministic_bytes.h"
 #include "common/server/resource_name.h"
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
@@ -283,13 +282,7 @@ std::string SerializePayload(const v1::Acquisition& a) {
     case v1::Acquisition::kPointCloud:
     case v1::Acquisition::PAYLOAD_NOT_SET: return {};
   }
-  std::string bytes;
-  google::protobuf::io::StringOutputStream out(&bytes);
-  google::protobuf::io::CodedOutputStream coded(&out);
-  coded.SetSerializationDeterministic(true);
-  payload->SerializeToCodedStream(&coded);
-  coded.Trim();
-  return bytes;
+  return DeterministicBytes(*payload);
 }
 
 absl::StatusOr<v1::Acquisition> AcquisitionToProto(const StoredAcquisition& s,

@@ -1,4 +1,5 @@
-// gtbenchd: the gtbench server (ingestion, fusion, scoring, leaderboards) on one port. Embedded
+// gtbenchd: the gtbench server (ingestion, registration, fusion, scoring,
+// leaderboards) on one port. Embedded
 // SQLite + blob folder under --data-dir by default; with --database
 // postgresql://... several gtbenchd (API replicas with --workers 0, worker
 // replicas) share one database and one --blob-dir. Flags and wiring only.
@@ -31,6 +32,7 @@
 #include "common/server/transport.h"
 #include "common/time/clock.h"
 #include "services/fusion/service/fusion_service.h"
+#include "services/registration/service/registration_service.h"
 #include "services/ingestion/ingestion_service.h"
 #include "services/portal/demo.h"
 #include "services/portal/demo_rig.h"
@@ -119,6 +121,7 @@ int main(int argc, char** argv) {
   int hold_ms = 0;
   std::string port_file;
   int workers = 2;
+  int registration_threads = 2;
   // The service's own defaults are the flags' defaults (stated once there).
   gtbench::ScoringServiceOptions service_options;
   int64_t max_upload_mib = service_options.max_upload_bytes >> 20;
@@ -156,6 +159,10 @@ int main(int argc, char** argv) {
   app.add_option("--workers", workers, "scoring threads (0 = API only)")
       ->capture_default_str()
       ->check(CLI::Range(0, 64));
+  app.add_option("--registration-threads", registration_threads,
+                 "threads one registration (a pair, or a sequence's pairs) may use")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
   app.add_option("--default-quota", service_options.quotas.submissions_per_24h,
                  "submissions per submitter and benchmark per rolling 24 h (0 = unlimited)")
       ->capture_default_str()
@@ -317,7 +324,13 @@ int main(int argc, char** argv) {
                                              }};
   runner.Register(std::string(gtbench::fusion::kFusionOperationKind),
                   gtbench::fusion::MakeFusionHandler(fusion_deps));
+  gtbench::registration::RegistrationJobDeps registration_deps{**ingestion_store,
+                                                               registration_threads};
+  runner.Register(std::string(gtbench::registration::kRegistrationOperationKind),
+                  gtbench::registration::MakeRegistrationHandler(registration_deps));
   gtbench::OperationsServiceImpl operations(*operation_store, authenticator);
+  gtbench::registration::RegistrationServiceImpl registration(registration_deps, *operation_store,
+                                                              runner, authenticator);
   gtbench::fusion::FusionServiceImpl fusion(fusion_deps, *operation_store, runner, authenticator);
 
   grpc::EnableDefaultHealthCheckService(true);
@@ -333,6 +346,7 @@ int main(int argc, char** argv) {
   builder.RegisterService(&ingestion);
   builder.RegisterService(&operations);
   builder.RegisterService(&fusion);
+  builder.RegisterService(&registration);
   // Every call is authenticated once, there, before its handler runs.
   authenticator.InstallOn(builder);
   // Uploads arrive in chunks; 16 MiB leaves room for a generous chunk size.

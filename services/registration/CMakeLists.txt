@@ -25,11 +25,28 @@ gtb_library(gtb_registration_command
   DEPS gtb_registration_global gtb_registration_core gtb_trajectory
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
-# The offline cloud commands (cloud-stats, filter, assemble): entropies, the
-# rotating table and the command lines. No PCL, so they test with the core.
-gtb_library(gtb_registration_cloud
-  SOURCES cloud_entropy.cc rotating_table.cc cloud_commands.cc
+# MLS smoothing and screened Poisson reconstruction (PCL's surface module,
+# in surface.cc only; surface.h is PCL-free), the mesh type and its PLY file.
+gtb_library(gtb_registration_surface
+  SOURCES surface.cc triangle_mesh.cc
   DEPS gtb_registration_core gtb_pointcloud gtb_strings gtb_base
+  PRIVATE_DEPS ${PCL_LIBRARIES})
+target_include_directories(gtb_registration_surface SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(gtb_registration_surface PRIVATE ${PCL_DEFINITIONS})
+
+# The offline cloud commands (cloud-stats, filter, assemble, reconstruct):
+# entropies, the rotating table and the command lines. No PCL header here:
+# filter's --mls step and reconstruct reach PCL through surface.h.
+gtb_library(gtb_registration_cloud
+  SOURCES cloud_entropy.cc rotating_table.cc cloud_commands.cc reconstruct_command.cc
+  DEPS gtb_registration_surface gtb_registration_core gtb_pointcloud gtb_strings gtb_base
+  PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
+
+# The control-point error of a registered map against surveyed points (the
+# Irma3D evaluation) and its command. Pure: no PCL.
+gtb_library(gtb_registration_control_points
+  SOURCES control_points.cc control_points_command.cc
+  DEPS gtb_geometry gtb_pointcloud gtb_strings gtb_base Eigen3::Eigen
   PRIVATE_DEPS nlohmann_json::nlohmann_json CLI11::CLI11)
 
 set(REG_TESTS ${PROJECT_SOURCE_DIR}/tests/services/registration)
@@ -39,7 +56,14 @@ gtb_test(gtbench_registration_core_tests
           ${REG_TESTS}/pose_graph_test.cc
           ${REG_TESTS}/cloud_entropy_test.cc ${REG_TESTS}/rotating_table_test.cc
           ${REG_TESTS}/cloud_commands_test.cc
-  DEPS gtb_registration_core gtb_registration_cloud nlohmann_json::nlohmann_json)
+          ${REG_TESTS}/control_points_test.cc ${REG_TESTS}/control_points_command_test.cc
+  DEPS gtb_registration_core gtb_registration_cloud gtb_registration_control_points
+       nlohmann_json::nlohmann_json)
+# MLS and Poisson (through surface.h, so no PCL header is compiled here), the
+# mesh file, and the reconstruct / filter --mls command lines.
+gtb_test(gtbench_registration_surface_tests
+  SOURCES ${REG_TESTS}/surface_test.cc ${REG_TESTS}/surface_commands_test.cc
+  DEPS gtb_registration_surface gtb_registration_cloud nlohmann_json::nlohmann_json)
 gtb_test(gtbench_registration_tests
   SOURCES ${REG_TESTS}/real_pairs_test.cc ${REG_TESTS}/register_pair_command_test.cc
           ${REG_TESTS}/sequence_test.cc ${REG_TESTS}/register_sequence_command_test.cc
@@ -72,4 +96,7 @@ endif()
 add_executable(gtbench-register register_main.cc)
 target_compile_options(gtbench-register PRIVATE ${GTB_WARNINGS})
 target_link_libraries(gtbench-register PRIVATE gtb_registration_command gtb_registration_cloud
-  CLI11::CLI11)
+  gtb_registration_control_points CLI11::CLI11)
+
+# The gRPC service: pairs synchronously, sequences as operations.
+add_subdirectory(service)

@@ -15,6 +15,7 @@
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
 #include "services/registration/filters.h"
+#include "services/registration/surface.h"
 
 namespace gtbench::registration {
 namespace {
@@ -107,6 +108,8 @@ const char* StepName(FilterKind kind) {
       return "tau";
     case FilterKind::kChi2:
       return "chi2";
+    case FilterKind::kMls:
+      return "mls";
   }
   return "?";
 }
@@ -142,6 +145,10 @@ nlohmann::json StepParamsJson(const FilterStep& step) {
     case FilterKind::kChi2:
       params["probability"] = step.a;
       break;
+    case FilterKind::kMls:
+      params["radius_m"] = step.a;
+      params["order"] = step.k;
+      break;
   }
   return params;
 }
@@ -154,6 +161,13 @@ PointCloud CropBox(const PointCloud& cloud, const Eigen::Vector3d& min,
     if ((p.array() >= min.array()).all() && (p.array() <= max.array()).all()) keep.push_back(i);
   }
   return SelectPoints(cloud, keep);
+}
+
+MlsOptions MlsStepOptions(const FilterStep& step) {
+  MlsOptions options;
+  options.search_radius_m = step.a;
+  options.polynomial_order = step.k;
+  return options;
 }
 
 absl::StatusOr<PointCloud> ApplyStep(const PointCloud& cloud, const FilterStep& step,
@@ -180,6 +194,8 @@ absl::StatusOr<PointCloud> ApplyStep(const PointCloud& cloud, const FilterStep& 
       GTB_ASSIGN_OR_RETURN(const std::vector<size_t> keep, ChiSquareFilter(cloud, step.a, axes));
       return SelectPoints(cloud, keep);
     }
+    case FilterKind::kMls:
+      return SmoothMls(cloud, MlsStepOptions(step));
   }
   return absl::InternalError("unknown filter step");
 }
@@ -232,6 +248,15 @@ absl::Status CheckStep(const FilterStep& step) {
                                                  " must be in (0, 1), got ", step.a));
       }
       return absl::OkStatus();
+    case FilterKind::kMls:
+      if (!(step.a > 0) || !std::isfinite(step.a)) {
+        return absl::InvalidArgumentError(
+            StrCat("--mls must be a positive radius in m, got ", step.a));
+      }
+      if (step.k < 0 || step.k > 5) {
+        return absl::InvalidArgumentError(StrCat("--mls-order must be in [0, 5], got ", step.k));
+      }
+      return ValidateMlsOptions(MlsStepOptions(step));
   }
   return absl::InternalError("unknown filter step");
 }
@@ -447,7 +472,8 @@ int FilterCommandLine(int argc, const char* const* argv, std::ostream& out, std:
   CLI::App app{"gtbench filter: apply filters in the order given and write the result",
                "gtbench filter"};
   FilterCommandOptions options;
-  std::string voxel, crop_min, crop_max, range_min, range_max, sor, iqr, tau, chi2;
+  std::string voxel, crop_min, crop_max, range_min, range_max, sor, iqr, tau, chi2, mls;
+  std::string mls_order = "2";
   bool per_axis = false;
   bool json = false;
   app.add_option("--cloud", options.cloud_path, "cloud to filter (PCD, PLY, CSV, VTK, .3d)")
@@ -468,6 +494,11 @@ int FilterCommandLine(int argc, const char* const* argv, std::ostream& out, std:
       app.add_option("--tau", tau, "modified Thompson tau at significance ALPHA");
   CLI::Option* chi2_opt =
       app.add_option("--chi2", chi2, "chi-square cut on the Mahalanobis distance, probability P");
+  CLI::Option* mls_opt =
+      app.add_option("--mls", mls, "Moving Least Squares smoothing, search radius in m");
+  CLI::Option* mls_order_opt =
+      app.add_option("--mls-order", mls_order, "polynomial order of --mls, 0..5")
+          ->capture_default_str();
   app.add_flag("--per-axis", per_axis, "iqr, tau and chi2 per axis (default: jointly)");
   app.add_flag("--json", json, "print the result as JSON (the only output form)");
   try {
@@ -545,10 +576,25 @@ int FilterCommandLine(int argc, const char* const* argv, std::ostream& out, std:
       absl::StatusOr<double> v = ParseFinite(text, opt->get_name());
       if (!v.ok()) return usage(v.status());
       step.a = *v;
+    } else if (opt == mls_opt) {
+      step.kind = FilterKind::kMls;
+      absl::StatusOr<double> radius = ParseFinite(mls, "--mls");
+      if (!radius.ok()) return usage(radius.status());
+      absl::StatusOr<double> order = ParseFinite(mls_order, "--mls-order");
+      if (!order.ok()) return usage(order.status());
+      if (*order != std::floor(*order) || *order < 0 || *order > 5) {
+        return usage(absl::InvalidArgumentError(
+            StrCat("--mls-order must be a whole number in [0, 5], got ", *order)));
+      }
+      step.a = *radius;
+      step.k = static_cast<int>(*order);
     } else {
       continue;
     }
     options.steps.push_back(step);
+  }
+  if (mls_order_opt->count() > 0 && mls_opt->count() == 0) {
+    return usage(absl::InvalidArgumentError("--mls-order needs --mls"));
   }
   options.axes = per_axis ? FilterAxes::kPerAxis : FilterAxes::kJoint;
   return Finish<FilterCommandOptions>("filter", options, &ValidateFilterOptions, &RunFilter, out,

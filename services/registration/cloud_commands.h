@@ -2,6 +2,7 @@
 // (flags, one JSON object on stdout, an error line and exit code otherwise):
 //   gtbench cloud-stats --cloud FILE [--voxel V] [--bins N] [--m M] [--r R] --json
 //   gtbench filter --cloud FILE --out FILE.{ply,pcd} [steps in order] [--per-axis] --json
+//       (steps: --voxel --crop-min/max --range-min/max --sor --iqr --tau --chi2 --mls)
 //   gtbench assemble --face FILE:ANGLE_DEG [...] --table-center x,y,z
 //       [--voxel V] [--out FILE.{ply,pcd}] --json
 // Exit codes as gtbench's: 0 ok, 2 usage (bad flag or value: nothing is read
@@ -29,12 +30,12 @@ struct CloudStatsOptions {
   CloudEntropyOptions entropy;  // --voxel --bins --m --r
 };
 
-enum class FilterKind { kVoxel, kCrop, kRange, kSor, kIqr, kTau, kChi2 };
+enum class FilterKind { kVoxel, kCrop, kRange, kSor, kIqr, kTau, kChi2, kMls };
 
 // One step of `filter`. Which fields are used depends on kind: voxel (a =
 // leaf m), crop (box_min / box_max, inclusive), range (a = min m, b = max m),
 // sor (k, b = stddev multiplier), iqr (a = fence factor), tau (a = alpha),
-// chi2 (a = probability).
+// chi2 (a = probability), mls (a = search radius m, k = polynomial order).
 struct FilterStep {
   FilterKind kind = FilterKind::kVoxel;
   double a = 0;

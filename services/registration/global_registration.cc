@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <exception>
+#include <mutex>
 #include <vector>
 
 #include <pcl/features/fpfh.h>
@@ -106,6 +107,11 @@ absl::StatusOr<GlobalResult> AlignGlobal(const PointCloud& source, const PointCl
     ransac.setSimilarityThreshold(float(options.similarity_threshold));
     ransac.setMaxCorrespondenceDistance(inlier_dist);
     ransac.setInlierFraction(float(options.inlier_fraction));
+    // PCL samples with std::rand, one global state: a server registering
+    // two pairs at once would interleave the draws and lose the seed's
+    // reproducibility, so the seeded search runs one at a time.
+    static std::mutex rand_mutex;
+    std::lock_guard lock(rand_mutex);
     std::srand(options.seed);
     PclCloud aligned;
     ransac.align(aligned);

@@ -6,21 +6,35 @@
 //       [--voxel V] [--global] [--threads N] --json
 //   gtbench-register sequence --scan FILE [--scan FILE ...] [--init FILE | --init-3dtk]
 //       [--method ...] [--max-corr D[,D...]] [--voxel V] [--pair-distance D] [--out FILE] --json
-//   gtbench-register cloud-stats | filter | assemble ...  (cloud_commands.h;
-//       `gtbench cloud-stats ...` etc. run this binary with those names)
+//   gtbench-register cloud-stats | filter | assemble ...  (cloud_commands.h),
+//       reconstruct ... (reconstruct_command.h), control-points ...
+//       (control_points_command.h); `gtbench cloud-stats ...` etc. run this
+//       binary with those names
 // Exit codes as gtbench's: 0 ok, 2 usage, 3 an input was rejected.
 #include <iostream>
 #include <string>
+#include <string_view>
 
 #include <CLI/CLI.hpp>
 
 #include "services/registration/cloud_commands.h"
+#include "services/registration/control_points_command.h"
+#include "services/registration/reconstruct_command.h"
 #include "services/registration/register_pair_command.h"
 #include "services/registration/register_sequence_command.h"
 
 int main(int argc, char** argv) {
   if (argc >= 2 && gtbench::registration::IsCloudCommand(argv[1])) {
     return gtbench::registration::RunCloudCommandLine(argc, argv, std::cout, std::cerr);
+  }
+  // argv[1] stands in for the program name, so CLI11 sees only the flags.
+  if (argc >= 2 && std::string_view(argv[1]) == "reconstruct") {
+    return gtbench::registration::RunReconstructCommandLine(argc - 1, argv + 1, std::cout,
+                                                            std::cerr);
+  }
+  if (argc >= 2 && std::string_view(argv[1]) == "control-points") {
+    return gtbench::registration::RunControlPointsCommandLine(argc - 1, argv + 1, std::cout,
+                                                              std::cerr);
   }
   CLI::App app{"gtbench register: align point clouds offline"};
   app.require_subcommand(1);

@@ -95,33 +95,40 @@ absl::StatusOr<RegisterPairReport> RegisterPair(const RegisterPairOptions& optio
   }
   GTB_ASSIGN_OR_RETURN(PointCloud source, ReadPointCloudFile(options.source_path));
   GTB_ASSIGN_OR_RETURN(PointCloud target, ReadPointCloudFile(options.target_path));
+  PairSettings settings;
+  settings.icp.method = method;
+  settings.icp.max_corr_dist_m = options.max_corr_dist_m;
+  settings.icp.max_iterations = options.max_iterations;
+  settings.icp.threads = options.threads;
+  settings.voxel_m = options.voxel_m;
+  settings.global = options.global;
+  return RegisterClouds(std::move(source), std::move(target), T_init, settings);
+}
 
+absl::StatusOr<RegisterPairReport> RegisterClouds(PointCloud source, PointCloud target,
+                                                  Eigen::Matrix4d T_init,
+                                                  const PairSettings& settings) {
   const auto start = std::chrono::steady_clock::now();
-  if (options.voxel_m > 0) {
-    GTB_ASSIGN_OR_RETURN(source, VoxelGridDownsample(source, options.voxel_m));
-    GTB_ASSIGN_OR_RETURN(target, VoxelGridDownsample(target, options.voxel_m));
+  if (settings.voxel_m > 0) {
+    GTB_ASSIGN_OR_RETURN(source, VoxelGridDownsample(source, settings.voxel_m));
+    GTB_ASSIGN_OR_RETURN(target, VoxelGridDownsample(target, settings.voxel_m));
   }
   // Normals read from a file were estimated on the full cloud; estimate
   // them again at the resolution we register with.
   source.normals.clear();
   target.normals.clear();
-  if (options.global) {
+  RegisterPairReport report;
+  if (settings.global) {
     GlobalOptions global;
-    global.threads = options.threads;
+    global.threads = settings.icp.threads;
     GTB_ASSIGN_OR_RETURN(const GlobalResult found, AlignGlobal(source, target, global));
     // An --init is a prior the global search replaces when it finds one.
     if (found.found) T_init = found.T_target_source;
+    report.global_found = found.found;
   }
-  IcpOptions icp;
-  icp.method = method;
-  icp.max_corr_dist_m = options.max_corr_dist_m;
-  icp.max_iterations = options.max_iterations;
-  icp.threads = options.threads;
-  GTB_ASSIGN_OR_RETURN(IcpResult result, Align(source, target, T_init, icp));
-  RegisterPairReport report;
+  GTB_ASSIGN_OR_RETURN(report.result, Align(source, target, T_init, settings.icp));
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  report.result = result;
   report.source_points = source.size();
   report.target_points = target.size();
   return report;

@@ -29,6 +29,7 @@ struct RegisterPairOptions {
 
 struct RegisterPairReport {
   IcpResult result;
+  bool global_found = false;  // the global search seeded the ICP
   double seconds = 0;  // voxel grid, features, global and ICP; reading excluded
   size_t source_points = 0;  // after the voxel grid
   size_t target_points = 0;
@@ -46,6 +47,16 @@ absl::StatusOr<Eigen::Matrix4d> ParseInitTransform(std::string_view content,
                                                    std::string_view name);
 
 absl::StatusOr<RegisterPairReport> RegisterPair(const RegisterPairOptions& options);
+
+// The pair path the command and the service share, on clouds already read.
+struct PairSettings {
+  IcpOptions icp;
+  double voxel_m = 0;   // 0: no voxel grid
+  bool global = false;  // FPFH + RANSAC seeds the ICP (replacing T_init when found)
+};
+absl::StatusOr<RegisterPairReport> RegisterClouds(PointCloud source, PointCloud target,
+                                                  Eigen::Matrix4d T_init,
+                                                  const PairSettings& settings);
 
 // The contract: {"transform": [[4],[4],[4],[4]], "converged", "iterations",
 // "fitness", "inlier_rmse", "seconds", "source_points", "target_points"}.

@@ -13,23 +13,18 @@ Eigen::Matrix4d Inverse(const Eigen::Matrix4d& T) {
   return out;
 }
 
-absl::StatusOr<PoseEdge> RegisterEdge(const std::vector<PointCloud>& scans, size_t i, size_t j,
-                                      const Eigen::Matrix4d& T_i_j_guess,
-                                      const IcpOptions& options, double* fitness,
-                                      bool* converged) {
-  GTB_ASSIGN_OR_RETURN(const IcpResult r, Align(scans[j], scans[i], T_i_j_guess, options));
-  // A pair that overlaps well but stopped at the iteration cap (slow along
-  // a corridor, say) is still a usable edge; its fitness is the judge.
-  *fitness = r.fitness;
-  *converged = r.converged;
+PoseEdge EdgeOf(const PairOutcome& pair, const Eigen::Matrix<double, 6, 6>& information) {
   PoseEdge edge;
-  edge.i = i;
-  edge.j = j;
-  edge.T_i_j = r.T_target_source;
-  // J^T W J of the pair: more and better-constrained correspondences weigh
-  // more, as LUM weighs its pairs by their point matches.
-  edge.information = r.information;
+  edge.i = pair.i;
+  edge.j = pair.j;
+  edge.T_i_j = pair.T_i_j;
+  edge.information = information;
   return edge;
+}
+
+absl::Status Report(const SequenceOptions& options, double done, size_t i, size_t j) {
+  if (!options.progress) return absl::OkStatus();
+  return options.progress(done, StrCat("registering scan ", j, " onto scan ", i));
 }
 
 }  // namespace
@@ -42,34 +37,52 @@ absl::StatusOr<SequenceResult> RegisterSequence(const std::vector<PointCloud>& s
     return absl::InvalidArgumentError(
         StrCat(scans.size(), " scans but ", init.size(), " initial poses"));
   }
+  const size_t n = scans.size();
+  // A pair that overlaps well but stopped at the iteration cap (slow along
+  // a corridor, say) is still a usable edge: its fitness is the judge. Its
+  // information is the ICP's J^T W J, so pairs with more and better
+  // constrained matches weigh more, as LUM weighs its pairs.
+  auto align = [&](size_t i, size_t j,
+                   const Eigen::Matrix4d& guess) -> absl::StatusOr<std::pair<PairOutcome, PoseEdge>> {
+    GTB_ASSIGN_OR_RETURN(const IcpResult r, Align(scans[j], scans[i], guess, options.icp));
+    PairOutcome pair;
+    pair.i = i;
+    pair.j = j;
+    pair.consecutive = j == i + 1;
+    pair.T_i_j = r.T_target_source;
+    pair.converged = r.converged;
+    pair.iterations = r.iterations;
+    pair.fitness = r.fitness;
+    pair.inlier_rmse = r.inlier_rmse;
+    pair.used = r.fitness >= options.min_fitness;
+    return std::make_pair(pair, EdgeOf(pair, r.information));
+  };
   SequenceResult result;
   result.sequential.push_back(init[0]);
-  for (size_t k = 1; k < scans.size(); ++k) {
-    double fitness = 0;
-    bool converged = false;
-    GTB_ASSIGN_OR_RETURN(PoseEdge edge,
-                         RegisterEdge(scans, k - 1, k, Inverse(init[k - 1]) * init[k],
-                                      options.icp, &fitness, &converged));
-    if (fitness < options.min_fitness) {
+  for (size_t k = 1; k < n; ++k) {
+    GTB_RETURN_IF_ERROR(Report(options, 0.5 * double(k - 1) / double(n - 1), k - 1, k));
+    GTB_ASSIGN_OR_RETURN(auto aligned, align(k - 1, k, Inverse(init[k - 1]) * init[k]));
+    const PairOutcome& pair = aligned.first;
+    if (!pair.used) {
       return absl::FailedPreconditionError(
-          StrCat("scan ", k, " did not register onto scan ", k - 1, ": fitness ", fitness,
-                 converged ? "" : ", not converged"));
+          StrCat("scan ", k, " did not register onto scan ", k - 1, ": fitness ", pair.fitness,
+                 pair.converged ? "" : ", not converged"));
     }
-    result.sequential.push_back(result.sequential.back() * edge.T_i_j);
-    result.edges.push_back(edge);
+    result.sequential.push_back(result.sequential.back() * pair.T_i_j);
+    result.edges.push_back(aligned.second);
+    result.pairs.push_back(pair);
   }
-  for (size_t i = 0; i < scans.size(); ++i) {
-    for (size_t j = i + 2; j < scans.size(); ++j) {
+  for (size_t i = 0; i < n; ++i) {
+    for (size_t j = i + 2; j < n; ++j) {
       const Eigen::Matrix4d guess = Inverse(result.sequential[i]) * result.sequential[j];
       if (options.pair_distance_m > 0 &&
           guess.topRightCorner<3, 1>().norm() > options.pair_distance_m) {
         continue;
       }
-      double fitness = 0;
-      bool converged = false;
-      GTB_ASSIGN_OR_RETURN(PoseEdge edge,
-                           RegisterEdge(scans, i, j, guess, options.icp, &fitness, &converged));
-      if (fitness >= options.min_fitness) result.edges.push_back(edge);
+      GTB_RETURN_IF_ERROR(Report(options, 0.5 + 0.5 * double(i) / double(n), i, j));
+      GTB_ASSIGN_OR_RETURN(auto aligned, align(i, j, guess));
+      if (aligned.first.used) result.edges.push_back(aligned.second);
+      result.pairs.push_back(aligned.first);
     }
   }
   GTB_ASSIGN_OR_RETURN(result.optimized, OptimizePoseGraph(result.sequential, result.edges));

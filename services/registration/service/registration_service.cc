@@ -1,0 +1,36 @@
+#include "services/registration/service/registration_service.h"
+
+#include "common/operations/operations_service.h"
+#include "common/server/grpc_status.h"
+#include "common/status/status_macros.h"
+#include "common/strings/text_safety.h"
+
+namespace gtbench::registration {
+
+OperationHandler MakeRegistrationHandler(RegistrationJobDeps deps) {
+  return TypedOperationHandler<v1::SequenceRegistrationRequest>(
+      [deps = std::move(deps)](const v1::SequenceRegistrationRequest& request,
+                               const Operation& op, const RegistrationProgress& progress) {
+        return RunSequenceRegistration(request, op.id, deps, progress);
+      });
+}
+
+grpc::Status RegistrationServiceImpl::RegisterPair(grpc::ServerContext* context,
+                                                   const v1::RegisterPairRequest* request,
+                                                   v1::PairRegistration* response) {
+  GTB_GRPC_ASSIGN_OR_RETURN(Authenticated caller, auth_.Caller(context));
+  const ReadAccess access{caller.principal.role == Role::kCurator};
+  GTB_GRPC_ASSIGN_OR_RETURN(*response, registration::RegisterPair(*request, deps_, access));
+  return grpc::Status::OK;
+}
+
+grpc::Status RegistrationServiceImpl::StartSequenceRegistration(
+    grpc::ServerContext* context, const v1::StartSequenceRegistrationRequest* request,
+    v1::Operation* response) {
+  GTB_GRPC_ASSIGN_OR_RETURN(Authenticated caller, auth_.Curator(context));
+  return StartOperation(operations_, runner_, kRegistrationOperationKind, caller,
+                        request->request(), request->request_id(),
+                        [&] { return CheckSequenceRequest(request->request(), deps_); }, response);
+}
+
+}  // namespace gtbench::registration
