@@ -335,7 +335,10 @@ absl::Status OperationStore::Finish(const OperationLease& lease,
       connection->Execute(
           StrCat("UPDATE operations SET state = ?3, response = ?4, error_code = ?5,"
                  " error_message = ?6, end_time_ns = ?7, update_time_ns = ?7,"
-                 " progress = CASE WHEN ?3 = 'succeeded' THEN 1 ELSE progress END",
+                 " progress = CASE WHEN ?3 = 'succeeded' THEN 1 ELSE progress END,"
+                 // A finished one says so, not the last stage a throttled
+                 // report happened to keep; a failed one keeps where it was.
+                 " stage = CASE WHEN ?3 = 'succeeded' THEN 'done' ELSE stage END",
                  kHeld),
           params));
   if (result.affected_rows == 0) return LeaseLost(lease);

@@ -1,6 +1,8 @@
 #include "services/registration/filters.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <unordered_map>
 #include <vector>
 
@@ -120,6 +122,49 @@ absl::StatusOr<PointCloud> RemoveStatisticalOutliers(const PointCloud& cloud, in
 
 namespace {
 
+// k-NN sample covariance (divided by the neighbours found) of each point,
+// visited in the tree's leaf order so consecutive queries share cached
+// nodes; `then(i, cov)` runs on the same thread right after.
+template <typename Then>
+void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTree& tree, int k,
+                          int threads, const Then& then) {
+  const std::vector<uint32_t>& order = tree.leaf_order();
+  const size_t want = std::min(size_t(std::max(1, k)), points.size());
+  ParallelForRanges(threads, order.size(), [&](size_t begin, size_t end) {
+    std::vector<uint32_t> idx(want);
+    std::vector<double> sq(want);
+    size_t found = 0;
+    for (size_t s = begin; s < end; ++s) {
+      const uint32_t i = order[s];
+      // The previous query is a neighbour in leaf order: the farthest of
+      // its k neighbours bounds this query's k-th distance, which prunes
+      // part of the search. The margin keeps ties at the bound inside.
+      double bound = std::numeric_limits<double>::infinity();
+      if (found == want) {
+        bound = 0;
+        for (size_t j = 0; j < found; ++j) {
+          bound = std::max(bound, (points[idx[j]] - points[i]).squaredNorm());
+        }
+        bound = bound * (1 + 1e-9) + 1e-300;
+      }
+      found = tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
+      // One pass: sum and sum of outer products, centred on the query
+      // point so the subtraction loses nothing for far-off coordinates.
+      const Eigen::Vector3d& origin = points[i];
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+      for (size_t j = 0; j < found; ++j) {
+        const Eigen::Vector3d d = points[idx[j]] - origin;
+        sum += d;
+        outer.noalias() += d * d.transpose();
+      }
+      const double inv = 1.0 / double(found);
+      const Eigen::Vector3d mean = sum * inv;
+      then(i, Eigen::Matrix3d(outer * inv - mean * mean.transpose()));
+    }
+  });
+}
+
 absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& options,
                                     bool normals) {
   if (options.k < 3) return absl::InvalidArgumentError("normals need k >= 3 neighbours");
@@ -130,29 +175,16 @@ absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& opti
   const KdTree tree(cloud->points);
   if (normals) cloud->normals.resize(cloud->size());
   cloud->covariances.resize(cloud->size());
-  ParallelForRanges(options.threads, cloud->size(), [&](size_t begin, size_t end) {
-    std::vector<uint32_t> idx(options.k);
-    std::vector<double> sq(options.k);
-    for (size_t i = begin; i < end; ++i) {
-      const size_t found = tree.Knn(cloud->points[i], options.k, idx.data(), sq.data());
-      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-      for (size_t j = 0; j < found; ++j) mean += cloud->points[idx[j]];
-      mean /= double(found);
-      Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-      for (size_t j = 0; j < found; ++j) {
-        const Eigen::Vector3d d = cloud->points[idx[j]] - mean;
-        cov += d * d.transpose();
-      }
-      cov /= double(found);
-      cloud->covariances[i] = cov;
-      if (!normals) continue;
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(cov);
-      Eigen::Vector3d n = eig.eigenvectors().col(0);
-      if (n.dot(options.viewpoint - cloud->points[i]) < 0) n = -n;
-      cloud->normals[i] = n;
-    }
-  });
+  ForEachNeighbourhood(cloud->points, tree, options.k, options.threads,
+                       [&](uint32_t i, const Eigen::Matrix3d& cov) {
+                         cloud->covariances[i] = cov;
+                         if (!normals) return;
+                         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+                         eig.computeDirect(cov);
+                         Eigen::Vector3d n = eig.eigenvectors().col(0);
+                         if (n.dot(options.viewpoint - cloud->points[i]) < 0) n = -n;
+                         cloud->normals[i] = n;
+                       });
   return absl::OkStatus();
 }
 
@@ -164,6 +196,14 @@ absl::Status EstimateNormalsAndCovariances(PointCloud* cloud, const NormalOption
 
 absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options) {
   return EstimateNeighbourhoods(cloud, options, false);
+}
+
+std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
+                                                      const KdTree& tree, int k, int threads) {
+  std::vector<Eigen::Matrix3d> out(points.size());
+  ForEachNeighbourhood(points, tree, std::max(1, k), threads,
+                       [&](uint32_t i, const Eigen::Matrix3d& cov) { out[i] = cov; });
+  return out;
 }
 
 }  // namespace gtbench::registration

@@ -4,10 +4,12 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "absl/status/statusor.h"
 
 #include "common/pointcloud/point_cloud.h"
+#include "services/registration/kdtree.h"
 
 namespace gtbench::registration {
 
@@ -41,5 +43,10 @@ absl::Status EstimateNormalsAndCovariances(PointCloud* cloud, const NormalOption
 
 // Only the covariances (GICP needs no normals): one k-NN query per point.
 absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options);
+
+// The covariances EstimateCovariances computes, through a `tree` built on
+// `points` (so a caller that needs the tree anyway builds it once); k >= 1.
+std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
+                                                      const KdTree& tree, int k, int threads);
 
 }  // namespace gtbench::registration

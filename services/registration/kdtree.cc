@@ -1,41 +1,25 @@
+// Median splits on the widest side (a balanced tree, which k-NN likes), and
+// Arya and Mount's incremental distance to a cell: descending into the far
+// child replaces one axis' share of the query-to-cell distance instead of
+// recomputing it, as nanoflann does.
 #include "services/registration/kdtree.h"
 
-#include <nanoflann.hpp>
+#include <algorithm>
+#include <limits>
+#include <numeric>
 
 namespace gtbench::registration {
 namespace {
 
-struct PointsAdaptor {
-  const std::vector<Eigen::Vector3d>* points;
-  size_t kdtree_get_point_count() const { return points->size(); }
-  double kdtree_get_pt(uint32_t i, size_t dim) const { return (*points)[i][dim]; }
-  template <class Box>
-  bool kdtree_get_bbox(Box&) const {
-    return false;
-  }
-};
-
-using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, PointsAdaptor>,
-                                                 PointsAdaptor, 3, uint32_t>;
-
-// One nearest neighbour, with the search radius fixed from the start so
-// that branches beyond it are never entered.
-class NearestWithinResult {
+class NearestResult {
  public:
-  using DistanceType = double;
-  using IndexType = uint32_t;
-  explicit NearestWithinResult(double max_sq_dist) : worst_(max_sq_dist) {}
-  size_t size() const { return found_ ? 1 : 0; }
-  bool full() const { return true; }
-  bool addPoint(double dist, uint32_t index) {
-    if (dist < worst_) {
-      worst_ = dist;
-      index_ = index;
-      found_ = true;
-    }
-    return true;
+  explicit NearestResult(double max_sq) : worst_(max_sq) {}
+  double worst() const { return worst_; }
+  void Add(double sq, uint32_t index) {
+    worst_ = sq;
+    index_ = index;
+    found_ = true;
   }
-  double worstDist() const { return worst_; }
   bool found() const { return found_; }
   uint32_t index() const { return index_; }
 
@@ -45,39 +29,162 @@ class NearestWithinResult {
   bool found_ = false;
 };
 
-}  // namespace
+class KnnResult {
+ public:
+  KnnResult(size_t k, double max_sq, uint32_t* indices, double* sq)
+      : k_(k), bound_(max_sq), indices_(indices), sq_(sq) {}
+  double worst() const { return count_ < k_ ? bound_ : sq_[k_ - 1]; }
+  // Insertion from the back: k is small (20), and most candidates beat
+  // only the last few.
+  void Add(double sq, uint32_t index) {
+    size_t j = count_ < k_ ? count_++ : k_ - 1;
+    while (j > 0 && sq_[j - 1] > sq) {
+      sq_[j] = sq_[j - 1];
+      indices_[j] = indices_[j - 1];
+      --j;
+    }
+    sq_[j] = sq;
+    indices_[j] = index;
+  }
+  size_t count() const { return count_; }
 
-struct KdTree::Impl {
-  explicit Impl(const std::vector<Eigen::Vector3d>& points)
-      : adaptor{&points}, tree(3, adaptor, nanoflann::KDTreeSingleIndexAdaptorParams(16)) {}
-  PointsAdaptor adaptor;
-  Tree tree;
+ private:
+  size_t k_;
+  double bound_;
+  size_t count_ = 0;
+  uint32_t* indices_;
+  double* sq_;
 };
 
-KdTree::KdTree(const std::vector<Eigen::Vector3d>& points)
-    : impl_(std::make_unique<Impl>(points)) {}
-KdTree::~KdTree() = default;
+}  // namespace
 
-size_t KdTree::size() const { return impl_->adaptor.points->size(); }
+KdTree::KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size) {
+  const size_t n = points.size();
+  if (n == 0) return;
+  order_.resize(n);
+  std::iota(order_.begin(), order_.end(), uint32_t{0});
+  nodes_.reserve(2 * (n / std::max<size_t>(1, leaf_size)) + 2);
+  lo_ = hi_ = points[0];
+  for (const Eigen::Vector3d& p : points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
+  Build(0, uint32_t(n), points, std::clamp<size_t>(leaf_size, 1, kMaxLeaf));
+  x_.resize(n), y_.resize(n), z_.resize(n);
+  for (size_t s = 0; s < n; ++s) {
+    const Eigen::Vector3d& p = points[order_[s]];
+    x_[s] = p.x(), y_[s] = p.y(), z_[s] = p.z();
+  }
+}
+
+uint32_t KdTree::Build(uint32_t begin, uint32_t end, const std::vector<Eigen::Vector3d>& points,
+                       size_t leaf_size) {
+  const uint32_t id = uint32_t(nodes_.size());
+  nodes_.emplace_back();
+  if (end - begin <= leaf_size) {
+    nodes_[id].low = begin;
+    nodes_[id].high = end;
+    return id;
+  }
+  Eigen::Vector3d lo = points[order_[begin]], hi = lo;
+  for (uint32_t s = begin; s < end; ++s) {
+    lo = lo.cwiseMin(points[order_[s]]);
+    hi = hi.cwiseMax(points[order_[s]]);
+  }
+  int dim;
+  (hi - lo).maxCoeff(&dim);
+  const uint32_t mid = begin + (end - begin) / 2;
+  auto less = [&](uint32_t a, uint32_t b) { return points[a][dim] < points[b][dim]; };
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, less);
+  double low_max = points[order_[begin]][dim];
+  for (uint32_t s = begin; s < mid; ++s) low_max = std::max(low_max, points[order_[s]][dim]);
+  const double high_min = points[order_[mid]][dim];
+  const uint32_t low = Build(begin, mid, points, leaf_size);
+  const uint32_t high = Build(mid, end, points, leaf_size);
+  Node& node = nodes_[id];
+  node.dim = dim;
+  node.low_max = low_max;
+  node.high_min = high_min;
+  node.low = low;
+  node.high = high;
+  return id;
+}
+
+template <typename Result>
+void KdTree::Search(uint32_t id, const double* q, double* offset, double min_sq,
+                    Result* r) const {
+  const Node& node = nodes_[id];
+  if (node.dim < 0) {
+    // Distances first (a loop the compiler vectorises), then the few that
+    // beat the current worst.
+    double sq[kMaxLeaf];
+    const uint32_t n = node.high - node.low;
+    const double* x = &x_[node.low];
+    const double* y = &y_[node.low];
+    const double* z = &z_[node.low];
+    for (uint32_t s = 0; s < n; ++s) {
+      const double dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
+      sq[s] = dx * dx + dy * dy + dz * dz;
+    }
+    for (uint32_t s = 0; s < n; ++s) {
+      if (sq[s] < r->worst()) r->Add(sq[s], order_[node.low + s]);
+    }
+    return;
+  }
+  const int dim = node.dim;
+  const double to_low = q[dim] - node.low_max;    // > 0: the query is above the low child
+  const double to_high = q[dim] - node.high_min;  // < 0: the query is below the high child
+  uint32_t near, far;
+  double cut;
+  if (to_low + to_high < 0) {
+    near = node.low, far = node.high, cut = to_high;
+  } else {
+    near = node.high, far = node.low, cut = to_low;
+  }
+  Search(near, q, offset, min_sq, r);
+  const double old = offset[dim];
+  const double far_sq = min_sq - old * old + cut * cut;
+  if (far_sq < r->worst()) {
+    offset[dim] = cut;
+    Search(far, q, offset, far_sq, r);
+    offset[dim] = old;
+  }
+}
+
+template <typename Result>
+void KdTree::Run(const Eigen::Vector3d& query, Result* r) const {
+  double offset[3];
+  double min_sq = 0;
+  for (int d = 0; d < 3; ++d) {
+    offset[d] = query[d] < lo_[d] ? lo_[d] - query[d] : (query[d] > hi_[d] ? query[d] - hi_[d] : 0);
+    min_sq += offset[d] * offset[d];
+  }
+  if (min_sq < r->worst()) Search(0, query.data(), offset, min_sq, r);
+}
 
 bool KdTree::NearestWithin(const Eigen::Vector3d& query, double max_sq_dist, uint32_t* index,
                            double* sq_dist) const {
   if (size() == 0) return false;
-  NearestWithinResult result(max_sq_dist);
-  impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams(10, 0.0, false));
+  NearestResult result(max_sq_dist);
+  Run(query, &result);
   if (!result.found()) return false;
   *index = result.index();
-  *sq_dist = result.worstDist();
+  *sq_dist = result.worst();
   return true;
 }
 
 size_t KdTree::Knn(const Eigen::Vector3d& query, size_t k, uint32_t* indices,
                    double* sq_dists) const {
   if (size() == 0 || k == 0) return 0;
-  nanoflann::KNNResultSet<double, uint32_t> result(std::min(k, size()));
-  result.init(indices, sq_dists);
-  impl_->tree.findNeighbors(result, query.data(), nanoflann::SearchParams());
-  return result.size();
+  KnnResult result(std::min(k, size()), std::numeric_limits<double>::infinity(), indices,
+                   sq_dists);
+  Run(query, &result);
+  return result.count();
+}
+
+size_t KdTree::KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist,
+                         uint32_t* indices, double* sq_dists) const {
+  if (size() == 0 || k == 0) return 0;
+  KnnResult result(std::min(k, size()), max_sq_dist, indices, sq_dists);
+  Run(query, &result);
+  return result.count();
 }
 
 }  // namespace gtbench::registration

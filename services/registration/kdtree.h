@@ -1,10 +1,11 @@
-// Nearest-neighbour queries on a fixed set of 3D points (nanoflann behind a
-// small interface, so only kdtree.cc compiles the tree templates).
+// Nearest-neighbour queries on a fixed set of 3D points: our own KD-tree,
+// built for the registration loop (covariances from k-NN, one bounded 1-NN
+// per source point and iteration), so coordinates sit in leaf order and a
+// leaf is one contiguous run of memory.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
-#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -13,26 +14,56 @@ namespace gtbench::registration {
 
 class KdTree {
  public:
-  // `points` must outlive the tree and stay unchanged.
-  explicit KdTree(const std::vector<Eigen::Vector3d>& points);
-  ~KdTree();
+  // Copies the coordinates; `points` may change or go away afterwards.
+  // `leaf_size` points at most per leaf (clamped to [1, kMaxLeaf]).
+  static constexpr size_t kMaxLeaf = 64;
+  explicit KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size = 8);
   KdTree(const KdTree&) = delete;
   KdTree& operator=(const KdTree&) = delete;
 
   // The nearest point closer than sqrt(max_sq_dist); false when there is
-  // none. The bound prunes the search, so far queries are cheap.
+  // none. The bound prunes the search, so far queries are cheap, and a
+  // tight bound (the distance to last iteration's match) cheaper still.
   bool NearestWithin(const Eigen::Vector3d& query, double max_sq_dist, uint32_t* index,
                      double* sq_dist) const;
 
-  // The k nearest (fewer when the set is smaller), nearest first; returns
-  // how many were written.
+  // The k nearest (fewer when the set is smaller), nearest first, ties in
+  // the order met; returns how many were written.
   size_t Knn(const Eigen::Vector3d& query, size_t k, uint32_t* indices, double* sq_dists) const;
 
-  size_t size() const;
+  // The k nearest closer than sqrt(max_sq_dist). With the distance to any
+  // k known points as the bound the answer is Knn's, found faster: the
+  // search never enters a branch beyond it.
+  size_t KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist, uint32_t* indices,
+                   double* sq_dists) const;
+
+  size_t size() const { return order_.size(); }
+
+  // The points' indices in leaf order. Neighbours in space are neighbours
+  // here, so a loop over the points in this order keeps the tree's nodes
+  // and leaves in cache from one query to the next.
+  const std::vector<uint32_t>& leaf_order() const { return order_; }
 
  private:
-  struct Impl;
-  std::unique_ptr<Impl> impl_;
+  struct Node {
+    // Internal: children `low`, `high`; the low child's largest and the
+    // high child's smallest coordinate along `dim` (the gap between them
+    // is empty, which tightens the bound on the far side). Leaf (dim < 0):
+    // slots [low, high).
+    double low_max = 0, high_min = 0;
+    uint32_t low = 0, high = 0;
+    int dim = -1;
+  };
+  template <typename Result>
+  void Search(uint32_t node, const double* q, double* offset, double min_sq, Result* r) const;
+  uint32_t Build(uint32_t begin, uint32_t end, const std::vector<Eigen::Vector3d>& points,
+                 size_t leaf_size);
+  template <typename Result>
+  void Run(const Eigen::Vector3d& query, Result* r) const;
+  std::vector<Node> nodes_;
+  std::vector<double> x_, y_, z_;  // by slot, slots in leaf order
+  std::vector<uint32_t> order_;  // slot -> index into the caller's points
+  Eigen::Vector3d lo_ = Eigen::Vector3d::Zero(), hi_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace gtbench::registration

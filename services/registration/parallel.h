@@ -11,11 +11,16 @@
 
 namespace gtbench::registration {
 
+// Below this many items a second thread costs more (arena start-up, the
+// wake-up of a worker on a loaded machine) than it saves: the 397-point
+// bunny ran 1.3 ms on one thread and 4.7 ms CPU on two.
+inline constexpr size_t kMinParallelItems = 1024;
+
 // Calls body(begin, end) over [0, n) split into ranges, on `threads` threads
 // (1: inline on the calling thread, no TBB at all).
 template <typename Body>
 void ParallelForRanges(int threads, size_t n, const Body& body) {
-  if (threads <= 1 || n < 256) {
+  if (threads <= 1 || n < kMinParallelItems) {
     body(size_t{0}, n);
     return;
   }
@@ -29,7 +34,7 @@ void ParallelForRanges(int threads, size_t n, const Body& body) {
 // Reduces body(begin, end, &partial) partials with join(&into, from).
 template <typename T, typename Body, typename Join>
 T ParallelReduce(int threads, size_t n, const T& identity, const Body& body, const Join& join) {
-  if (threads <= 1 || n < 256) {
+  if (threads <= 1 || n < kMinParallelItems) {
     T result = identity;
     body(size_t{0}, n, &result);
     return result;

@@ -48,14 +48,17 @@ Eigen::Matrix4d ExpRight(const Eigen::Matrix4d& T, const Vector6d& delta) {
 // GICP's "plane" regularisation (Segal et al.; fast_gicp, small_gicp):
 // eigenvalues (1, 1, 1e-3) on the neighbourhood's eigenvectors, so each
 // point is a small disc whatever the sampling density.
-std::vector<Eigen::Matrix3d> RegularizeCovariances(const std::vector<Eigen::Matrix3d>& in) {
+std::vector<Eigen::Matrix3d> RegularizeCovariances(const std::vector<Eigen::Matrix3d>& in,
+                                                   int threads) {
   std::vector<Eigen::Matrix3d> out(in.size());
   const Eigen::Vector3d values(1e-3, 1.0, 1.0);
-  for (size_t i = 0; i < in.size(); ++i) {
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(in[i]);
-    out[i] = eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
-  }
+  ParallelForRanges(threads, in.size(), [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
+      eig.computeDirect(in[i]);
+      out[i] = eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
+    }
+  });
   return out;
 }
 
@@ -81,16 +84,26 @@ double KernelWeight(RobustKernel kernel, double width, double r) {
 
 class Problem {
  public:
+  // `tree` is built on target.points; `source_order` visits the source
+  // points in a spatially coherent order (a source tree's leaf order) or
+  // is empty for index order.
   Problem(const PointCloud& source, const PointCloud& target, const IcpOptions& options,
-          std::vector<Eigen::Matrix3d> source_cov, std::vector<Eigen::Matrix3d> target_cov)
+          std::vector<Eigen::Matrix3d> source_cov, std::vector<Eigen::Matrix3d> target_cov,
+          const KdTree& tree, std::vector<uint32_t> source_order)
       : source_(source),
         target_(target),
         options_(options),
         source_cov_(std::move(source_cov)),
         target_cov_(std::move(target_cov)),
-        tree_(target.points),
+        tree_(tree),
+        order_(std::move(source_order)),
         corr_(source.size(), kNone),
-        sq_dist_(source.size(), 0) {}
+        sq_dist_(source.size(), 0) {
+    if (order_.empty()) {
+      order_.resize(source.size());
+      for (size_t i = 0; i < order_.size(); ++i) order_[i] = uint32_t(i);
+    }
+  }
 
   // Nearest target point of each transformed source point within max_dist;
   // returns how many have one. With trim < 1, keeps only the closest share.
@@ -101,10 +114,20 @@ class Problem {
     const size_t found = ParallelReduce<size_t>(
         options_.threads, source_.size(), 0,
         [&](size_t begin, size_t end, size_t* count) {
-          for (size_t i = begin; i < end; ++i) {
+          for (size_t s = begin; s < end; ++s) {
+            const uint32_t i = order_[s];
+            const Eigen::Vector3d q = R * source_.points[i] + t;
+            // Last iteration's match bounds this one's distance: the search
+            // then skips every branch farther than it. The margin keeps
+            // that match itself inside the bound whatever the rounding.
+            double bound = max_sq;
+            if (corr_[i] != kNone) {
+              const double previous = (q - target_.points[corr_[i]]).squaredNorm();
+              bound = std::min(max_sq, previous * (1 + 1e-9) + 1e-300);
+            }
             uint32_t j;
             double sq;
-            if (tree_.NearestWithin(R * source_.points[i] + t, max_sq, &j, &sq)) {
+            if (tree_.NearestWithin(q, bound, &j, &sq)) {
               corr_[i] = j;
               sq_dist_[i] = sq;
               ++*count;
@@ -145,7 +168,8 @@ class Problem {
     return ParallelReduce<System>(
         options_.threads, source_.size(), System{},
         [&](size_t begin, size_t end, System* sys) {
-          for (size_t i = begin; i < end; ++i) {
+          for (size_t s = begin; s < end; ++s) {
+            const uint32_t i = order_[s];
             const uint32_t j = corr_[i];
             if (j == kNone) continue;
             const Eigen::Vector3d& p = source_.points[i];
@@ -207,7 +231,8 @@ class Problem {
   const IcpOptions& options_;
   std::vector<Eigen::Matrix3d> source_cov_;
   std::vector<Eigen::Matrix3d> target_cov_;
-  KdTree tree_;
+  const KdTree& tree_;
+  std::vector<uint32_t> order_;
   std::vector<uint32_t> corr_;
   std::vector<double> sq_dist_;
 };
@@ -249,6 +274,13 @@ bool SolveStep(const Matrix6d& H, const Vector6d& g, Vector6d* delta) {
 
 }  // namespace
 
+std::vector<double> CoarseToFineDistances(double finest_m, int phases) {
+  phases = std::clamp(phases, 1, 16);
+  std::vector<double> out(static_cast<size_t>(phases));
+  for (int i = 0; i < phases; ++i) out[size_t(i)] = std::ldexp(finest_m, phases - 1 - i);
+  return out;
+}
+
 absl::Status CheckRigidTransform(const Eigen::Matrix4d& T, double tolerance) {
   if (!T.allFinite()) return absl::InvalidArgumentError("transform has non-finite entries");
   if (T(3, 0) != 0 || T(3, 1) != 0 || T(3, 2) != 0 || T(3, 3) != 1) {
@@ -286,7 +318,6 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
 
   PointCloud target_with_normals;
   const PointCloud* target_used = &target;
-  std::vector<Eigen::Matrix3d> source_cov, target_cov;
   NormalOptions normal_options;
   normal_options.k = options.neighbours;
   normal_options.threads = options.threads;
@@ -295,20 +326,37 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
     GTB_RETURN_IF_ERROR(EstimateNormalsAndCovariances(&target_with_normals, normal_options));
     target_used = &target_with_normals;
   }
+  // One target tree serves its covariances and every correspondence
+  // search; the source tree (GICP) serves its covariances and gives the
+  // order in which the loop visits the source points.
+  const KdTree target_tree(target.points);
+  std::vector<Eigen::Matrix3d> source_cov, target_cov;
+  std::vector<uint32_t> source_order;
   if (options.method == RegistrationMethod::kGicp) {
-    for (auto [cloud, out] : {std::pair{&source, &source_cov}, std::pair{&target, &target_cov}}) {
-      if (cloud->has_covariances()) {
-        *out = RegularizeCovariances(cloud->covariances);
-      } else {
-        PointCloud copy;
-        copy.points = cloud->points;
-        GTB_RETURN_IF_ERROR(EstimateCovariances(&copy, normal_options));
-        *out = RegularizeCovariances(copy.covariances);
-      }
+    if ((!source.has_covariances() || !target.has_covariances()) && options.neighbours < 3) {
+      return absl::InvalidArgumentError(
+          StrCat("GICP covariances need neighbours >= 3, got ", options.neighbours));
     }
+    if (source.has_covariances()) {
+      source_cov = RegularizeCovariances(source.covariances, options.threads);
+    } else {
+      const KdTree source_tree(source.points);
+      source_cov = RegularizeCovariances(
+          NeighbourhoodCovariances(source.points, source_tree, options.neighbours,
+                                   options.threads),
+          options.threads);
+      source_order = source_tree.leaf_order();
+    }
+    target_cov = RegularizeCovariances(
+        target.has_covariances()
+            ? target.covariances
+            : NeighbourhoodCovariances(target.points, target_tree, options.neighbours,
+                                       options.threads),
+        options.threads);
   }
 
-  Problem problem(source, *target_used, options, std::move(source_cov), std::move(target_cov));
+  Problem problem(source, *target_used, options, std::move(source_cov), std::move(target_cov),
+                  target_tree, std::move(source_order));
   const size_t min_corr = 6;
   IcpResult result;
   Eigen::Matrix4d T = T_init_target_source;

@@ -64,6 +64,13 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
                                 const Eigen::Matrix4d& T_init_target_source,
                                 const IcpOptions& options);
 
+// The coarse-to-fine distance schedule of the robust configuration:
+// `phases` distances halving down to `finest_m` (5: 16x, 8x, 4x, 2x, 1x).
+// Measured (services/registration/README.md): from starts 30-45 deg and
+// 10-20 % of the scene diagonal off, GICP recovers 11/20 on the car pair
+// with it and 0/20 with the finest distance alone. `phases` in [1, 16].
+std::vector<double> CoarseToFineDistances(double finest_m, int phases = 5);
+
 // OK when T is a rigid transform: finite, R^T R = I within `tolerance`,
 // det R = +1 within `tolerance`, last row 0 0 0 1.
 absl::Status CheckRigidTransform(const Eigen::Matrix4d& T, double tolerance = 1e-6);

@@ -3,7 +3,7 @@
 #include "common/operations/operations_service.h"
 #include "common/server/grpc_status.h"
 #include "common/status/status_macros.h"
-#include "common/strings/text_safety.h"
+#include "common/strings/str_cat.h"
 
 namespace gtbench::registration {
 
@@ -20,7 +20,15 @@ grpc::Status RegistrationServiceImpl::RegisterPair(grpc::ServerContext* context,
                                                    v1::PairRegistration* response) {
   GTB_GRPC_ASSIGN_OR_RETURN(Authenticated caller, auth_.Caller(context));
   const ReadAccess access{caller.principal.role == Role::kCurator};
-  GTB_GRPC_ASSIGN_OR_RETURN(*response, registration::RegisterPair(*request, deps_, access));
+  if (pairs_running_.fetch_add(1) >= kMaxConcurrentPairs) {
+    pairs_running_.fetch_sub(1);
+    return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
+                        StrCat(kMaxConcurrentPairs, " pairs are being registered; try again"));
+  }
+  auto result = registration::RegisterPair(*request, deps_, access);
+  pairs_running_.fetch_sub(1);
+  GTB_GRPC_RETURN_IF_ERROR(result.status());
+  *response = std::move(*result);
   return grpc::Status::OK;
 }
 

@@ -4,6 +4,8 @@
 // operation runner hands to RunSequenceRegistration.
 #pragma once
 
+#include <atomic>
+
 #include "common/auth/authenticator.h"
 #include "common/operations/operation_runner.h"
 #include "gtbench/v1/registration.grpc.pb.h"
@@ -33,6 +35,11 @@ class RegistrationServiceImpl final : public v1::RegistrationService::Service {
   OperationStore& operations_;
   OperationRunner& runner_;
   const Authenticator& auth_;
+  // Pairs registering right now: a pair holds a server thread and CPU for
+  // its whole run, so past kMaxConcurrentPairs callers are told to retry
+  // (RESOURCE_EXHAUSTED) rather than queue behind each other.
+  static constexpr int kMaxConcurrentPairs = 4;
+  std::atomic<int> pairs_running_{0};
 };
 
 }  // namespace gtbench::registration

@@ -147,7 +147,7 @@ Eigen::Matrix4d RunOurs(const Pair& pair, int method, int threads, const Eigen::
   IcpOptions o = OurOptions(pair, method, threads);
   o.max_corr_dist_m = {max_corr};
   // Coarse to fine: a wider basin first, the same final distance.
-  if (schedule) o.max_corr_dist_m = {4 * max_corr, 2 * max_corr, max_corr};
+  if (schedule) o.max_corr_dist_m = CoarseToFineDistances(max_corr);
   PointCloud source = pair.source, target = pair.target;
   if (method != 1) source.normals.clear(), target.normals.clear();
   absl::StatusOr<IcpResult> r = Align(source, target, init, o);
@@ -226,7 +226,7 @@ void RobustnessSweep(int trials) {
   std::printf("\nrobustness (GICP, %d starts per bin; success: < 2.5 deg and < 2%% of the "
               "scene diagonal from the known transform)\n",
               trials);
-  std::printf("%-12s %-8s %10s %10s %12s\n", "pair", "bin", "ours", "pcl", "ours_4-2-1x");
+  std::printf("%-12s %-8s %10s %10s %16s\n", "pair", "bin", "ours", "pcl", "ours_16-8-4-2-1x");
   for (int pi : {2, 1}) {
     const Pair& pair = Pairs()[pi];
     Eigen::Vector3d lo = pair.target.points[0], hi = lo;
@@ -253,7 +253,7 @@ void RobustnessSweep(int trials) {
         ok_pcl += success(RunPcl(pair, 2, init, max_corr));
         ok_sched += success(RunOurs(pair, 2, 2, init, max_corr, true));
       }
-      std::printf("%-12s %-8s %6d/%-3d %6d/%-3d %8d/%-3d\n", pair.name.c_str(), bin.name, ok_ours,
+      std::printf("%-12s %-8s %6d/%-3d %6d/%-3d %12d/%-3d\n", pair.name.c_str(), bin.name, ok_ours,
                   trials, ok_pcl, trials, ok_sched, trials);
     }
   }

@@ -2,12 +2,16 @@
 // transform, and on the bad inputs the service must refuse or flag.
 #include "services/registration/registration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "services/registration/filters.h"
+#include "services/registration/kdtree.h"
 #include "tests/services/registration/synthetic_scene.h"
 
 namespace gtbench::registration {
@@ -185,6 +189,105 @@ TEST(RegistrationTest, RejectsNonRigidInitialGuessAndBadOptions) {
   bad = IcpOptions{};
   bad.threads = 0;
   EXPECT_FALSE(Align(scene, scene, Eigen::Matrix4d::Identity(), bad).ok());
+}
+
+// The tree against brute force on clustered points (the scene) and on
+// duplicates, for every leaf size that changes the tree's shape.
+TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
+  std::vector<Eigen::Vector3d> points = MakeScene(60).points;
+  for (int i = 0; i < 20; ++i) points.push_back(points[size_t(i) * 7]);  // exact duplicates
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 7.0);
+  for (size_t leaf : {1, 3, 8, 64}) {
+    const KdTree tree(points, leaf);
+    ASSERT_EQ(tree.size(), points.size());
+    std::vector<uint32_t> order = tree.leaf_order();
+    std::sort(order.begin(), order.end());
+    for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(order[i], i);  // a permutation
+    for (int q = 0; q < 200; ++q) {
+      const Eigen::Vector3d query(u(rng), u(rng), 0.5 * u(rng));
+      std::vector<double> all;
+      for (const Eigen::Vector3d& p : points) all.push_back((p - query).squaredNorm());
+      std::vector<double> sorted = all;
+      std::sort(sorted.begin(), sorted.end());
+      uint32_t idx[20];
+      double sq[20];
+      ASSERT_EQ(tree.Knn(query, 20, idx, sq), 20u);
+      for (int j = 0; j < 20; ++j) {
+        EXPECT_DOUBLE_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf << " rank " << j;
+        EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
+      }
+      // A bound between the 5th and 6th distance leaves exactly 5.
+      const double bound = 0.5 * (sorted[4] + sorted[5]);
+      if (sorted[4] < sorted[5]) {
+        EXPECT_EQ(tree.KnnWithin(query, 20, bound, idx, sq), 5u);
+        EXPECT_DOUBLE_EQ(sq[4], sorted[4]);
+      }
+      uint32_t nearest;
+      double nearest_sq;
+      ASSERT_TRUE(tree.NearestWithin(query, sorted[0] * 1.5 + 1e-12, &nearest, &nearest_sq));
+      EXPECT_DOUBLE_EQ(nearest_sq, sorted[0]);
+      EXPECT_FALSE(tree.NearestWithin(query, sorted[0] * 0.5, &nearest, &nearest_sq));
+    }
+  }
+}
+
+TEST(KdTreeTest, SmallAndEmptySets) {
+  const KdTree empty(std::vector<Eigen::Vector3d>{});
+  uint32_t idx[4];
+  double sq[4];
+  EXPECT_EQ(empty.Knn(Eigen::Vector3d::Zero(), 4, idx, sq), 0u);
+  EXPECT_FALSE(empty.NearestWithin(Eigen::Vector3d::Zero(), 1e9, idx, sq));
+  const KdTree two({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(1, 0, 0)});
+  ASSERT_EQ(two.Knn(Eigen::Vector3d(0.9, 0, 0), 4, idx, sq), 2u);  // fewer than k
+  EXPECT_EQ(idx[0], 1u);
+  EXPECT_NEAR(sq[1], 0.81, 1e-12);
+}
+
+// Covariances given on the clouds (computed once, e.g. for a scan that is
+// a target now and a source later) give the answer of computing them
+// inside Align.
+TEST(RegistrationTest, CachedCovariancesGiveTheSameResult) {
+  const PointCloud target = MakeScene(800, 1);
+  const Eigen::Matrix4d T = MakeTransform({0.3, 0.2, 1}, 5.0 * M_PI / 180, {0.2, -0.1, 0.05});
+  const PointCloud source = TransformPointCloud(MakeScene(800, 2), T.inverse());
+  IcpOptions options;
+  options.method = RegistrationMethod::kGicp;
+  options.max_corr_dist_m = CoarseToFineDistances(0.25, 3);
+  absl::StatusOr<IcpResult> inside = Align(source, target, Eigen::Matrix4d::Identity(), options);
+  ASSERT_TRUE(inside.ok()) << inside.status();
+  PointCloud source_cached = source, target_cached = target;
+  NormalOptions normals;
+  normals.k = options.neighbours;
+  ASSERT_TRUE(EstimateCovariances(&source_cached, normals).ok());
+  ASSERT_TRUE(EstimateCovariances(&target_cached, normals).ok());
+  absl::StatusOr<IcpResult> cached =
+      Align(source_cached, target_cached, Eigen::Matrix4d::Identity(), options);
+  ASSERT_TRUE(cached.ok()) << cached.status();
+  EXPECT_TRUE(inside->converged);
+  EXPECT_EQ(cached->iterations, inside->iterations);
+  EXPECT_LT((cached->T_target_source - inside->T_target_source).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT(RotationErrorRad(inside->T_target_source, T), 0.1 * M_PI / 180);
+  // Two threads split the sums differently, nothing more.
+  options.threads = 2;
+  absl::StatusOr<IcpResult> two = Align(source, target, Eigen::Matrix4d::Identity(), options);
+  ASSERT_TRUE(two.ok());
+  EXPECT_LT((two->T_target_source - inside->T_target_source).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(RegistrationTest, CoarseToFineDistancesHalveDownToTheFinest) {
+  EXPECT_EQ(CoarseToFineDistances(0.5), (std::vector<double>{8.0, 4.0, 2.0, 1.0, 0.5}));
+  EXPECT_EQ(CoarseToFineDistances(2.0, 1), (std::vector<double>{2.0}));
+  EXPECT_EQ(CoarseToFineDistances(1.0, 0).size(), 1u);   // clamped
+  EXPECT_EQ(CoarseToFineDistances(1.0, 99).size(), 16u);
+}
+
+TEST(RegistrationTest, GicpRejectsTooFewNeighboursForCovariances) {
+  const PointCloud scene = MakeScene(100);
+  IcpOptions options;
+  options.neighbours = 2;
+  const absl::Status status = Align(scene, scene, Eigen::Matrix4d::Identity(), options).status();
+  EXPECT_NE(status.message().find("neighbours >= 3"), std::string::npos) << status;
 }
 
 }  // namespace
