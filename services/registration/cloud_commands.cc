@@ -14,25 +14,15 @@
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
+#include "services/registration/command_line.h"
 #include "services/registration/filters.h"
 #include "services/registration/surface.h"
 
 namespace gtbench::registration {
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitUsage = 2;
-constexpr int kExitBadInput = 3;
-
 absl::StatusOr<double> ParseFinite(std::string_view text, std::string_view flag) {
-  const std::string token(text);
-  char* end = nullptr;
-  const double v = std::strtod(token.c_str(), &end);
-  if (token.empty() || end != token.c_str() + token.size() || !std::isfinite(v)) {
-    return absl::InvalidArgumentError(
-        StrCat(flag, ": ", QuoteForMessage(text), " is not a finite number"));
-  }
-  return v;
+  return ParseFiniteFlag(text, flag);
 }
 
 std::vector<std::string_view> SplitCommas(std::string_view text) {
@@ -406,33 +396,12 @@ bool IsCloudCommand(std::string_view name) {
 
 namespace {
 
-// Runs `run` after `validate`, mapping their failures to exit codes 2 and 3.
 template <typename Options>
 int Finish(std::string_view command, const Options& options,
            absl::Status (*validate)(const Options&),
            absl::StatusOr<std::string> (*run)(const Options&), std::ostream& out,
            std::ostream& err) {
-  if (const absl::Status usage = validate(options); !usage.ok()) {
-    err << "gtbench " << command << ": " << usage.message() << "\n";
-    return kExitUsage;
-  }
-  absl::StatusOr<std::string> report;
-  try {
-    report = run(options);
-  } catch (const std::exception& e) {
-    report = absl::InternalError(e.what());
-  }
-  if (!report.ok()) {
-    err << "gtbench " << command << ": " << report.status().message() << "\n";
-    return kExitBadInput;
-  }
-  out << *report << "\n";
-  return kExitOk;
-}
-
-int ParseFailure(CLI::App& app, const CLI::ParseError& e, std::ostream& out, std::ostream& err) {
-  const int code = app.exit(e, out, err);
-  return code == 0 ? kExitOk : kExitUsage;
+  return RunValidated(command, options, validate, run, out, err);
 }
 
 int CloudStatsCommandLine(int argc, const char* const* argv, std::ostream& out, std::ostream& err) {

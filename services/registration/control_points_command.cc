@@ -13,13 +13,11 @@
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
 #include "common/strings/text_safety.h"
+#include "services/registration/command_line.h"
 
 namespace gtbench::registration {
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitUsage = 2;
-constexpr int kExitBadInput = 3;
 constexpr uintmax_t kMaxFileBytes = 64u << 20;  // a survey is kilobytes; refuse a disk image
 
 absl::StatusOr<std::vector<ControlPoint>> ReadControlPointFile(const std::string& path) {
@@ -107,8 +105,7 @@ int RunControlPointsCommandLine(int argc, const char* const* argv, std::ostream&
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e, out, err);
-    return code == 0 ? kExitOk : kExitUsage;
+    return ParseFailure(app, e, out, err);
   }
   if (align == "none") {
     options.align = ControlPointAlign::kNone;
@@ -119,22 +116,8 @@ int RunControlPointsCommandLine(int argc, const char* const* argv, std::ostream&
         << "\n";
     return kExitUsage;
   }
-  if (const absl::Status usage = ValidateControlPointsOptions(options); !usage.ok()) {
-    err << "gtbench control-points: " << usage.message() << "\n";
-    return kExitUsage;
-  }
-  absl::StatusOr<std::string> report;
-  try {
-    report = RunControlPoints(options);
-  } catch (const std::exception& e) {
-    report = absl::InternalError(e.what());
-  }
-  if (!report.ok()) {
-    err << "gtbench control-points: " << report.status().message() << "\n";
-    return kExitBadInput;
-  }
-  out << *report << "\n";
-  return kExitOk;
+  return RunValidated("control-points", options, ValidateControlPointsOptions, RunControlPoints,
+                      out, err);
 }
 
 }  // namespace gtbench::registration

@@ -15,6 +15,7 @@
 #include "common/pointcloud/formats.h"
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
+#include "services/registration/command_line.h"
 #include "common/strings/text_safety.h"
 #include "services/registration/cloud_commands.h"
 #include "services/registration/filters.h"
@@ -23,18 +24,8 @@
 namespace gtbench::registration {
 namespace {
 
-constexpr int kExitOk = 0;
-constexpr int kExitUsage = 2;
-constexpr int kExitBadInput = 3;
-
 absl::StatusOr<double> ParseNumber(const std::string& text, std::string_view flag) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v)) {
-    return absl::InvalidArgumentError(
-        StrCat(flag, ": ", QuoteForMessage(text), " is not a finite number"));
-  }
-  return v;
+  return ParseFiniteFlag(text, flag);
 }
 
 absl::StatusOr<int> ParseWhole(const std::string& text, std::string_view flag) {
@@ -159,8 +150,7 @@ int RunReconstructCommandLine(int argc, const char* const* argv, std::ostream& o
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e, out, err);
-    return code == 0 ? kExitOk : kExitUsage;
+    return ParseFailure(app, e, out, err);
   }
   auto usage = [&](const absl::Status& s) {
     err << "gtbench reconstruct: " << s.message() << "\n";
@@ -187,21 +177,8 @@ int RunReconstructCommandLine(int argc, const char* const* argv, std::ostream& o
   options.poisson.threads = *t;
   options.poisson.viewpoint = *v;
   options.voxel_m = *leaf;
-  if (const absl::Status check = ValidateReconstructOptions(options); !check.ok()) {
-    return usage(check);
-  }
-  absl::StatusOr<std::string> report;
-  try {
-    report = RunReconstruct(options);
-  } catch (const std::exception& e) {
-    report = absl::InternalError(e.what());
-  }
-  if (!report.ok()) {
-    err << "gtbench reconstruct: " << report.status().message() << "\n";
-    return kExitBadInput;
-  }
-  out << *report << "\n";
-  return kExitOk;
+  return RunValidated("reconstruct", options, ValidateReconstructOptions, RunReconstruct, out,
+                      err);
 }
 
 }  // namespace gtbench::registration

@@ -118,6 +118,9 @@ TEST(CliJson, EveryCommandAcceptsJson) {
       {"import rawseeds", {(dir.path() / "gt.csv").string(), "--dataset", "d"}},
       {"import rosbag2", {(dir.path() / "none.db3").string(), "--dataset", "d"}},
       {"fusion start", {"--request", (dir.path() / "fusion.json").string()}},
+      {"registration start", {"--request", (dir.path() / "registration.json").string()}},
+      {"registration pair", {"--source", (dir.path() / "scans" / "a.pcd").string(), "--target",
+                             (dir.path() / "scans" / "a.pcd").string()}},
       {"operation get", {"1"}},
       {"operation list", {}},
       {"operation wait", {"1", "--max-wait", "1"}},
@@ -125,6 +128,8 @@ TEST(CliJson, EveryCommandAcceptsJson) {
   };
   WriteFile(dir.path() / "fusion.json",
             R"({"sources": [{"stream": "datasets/d/streams/s"}], "publishTo": ""})");
+  WriteFile(dir.path() / "registration.json",
+            R"({"scans": "datasets/d/streams/s", "poseStream": "registered"})");
   std::filesystem::create_directories(dir.path() / "scans");
   WriteFile(dir.path() / "scans" / "a.pcd",
             "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"

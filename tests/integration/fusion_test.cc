@@ -35,6 +35,7 @@
 #include "tests/integration/gateway_process.h"
 #include "tests/integration/harness.h"
 #include "tests/integration/ingestion_reads.h"
+#include "tests/integration/operation_waits.h"
 #include "tests/support/eth_prism_rig.h"
 
 namespace gtbench::testing {
@@ -217,16 +218,7 @@ class FusionTest : public ::testing::Test {
   }
 
   v1::Operation Wait(const std::string& name) {
-    v1::Operation op;
-    for (int i = 0; i < 12; ++i) {
-      v1::WaitOperationRequest wait;
-      wait.set_name(name);
-      wait.set_timeout_ms(10'000);
-      auto context = curator_->Context();
-      EXPECT_TRUE(operations_->WaitOperation(context.get(), wait, &op).ok());
-      if (op.done()) break;
-    }
-    return op;
+    return WaitUntilDone(*operations_, curator_->token(), name);
   }
 
   Trajectory FetchGroundTruth(const std::string& sequence) {
@@ -457,12 +449,7 @@ TEST_F(FusionTest, AServerKilledMidOperationRunsItAgainAfterTheRestart) {
   Start({"--debug-hold-operation-ms", "600000"});
   v1::Operation op;
   ASSERT_TRUE(Start(Request(), "", &op).ok());
-  v1::GetOperationRequest get;
-  get.set_name(op.name());
-  for (int i = 0; i < 200 && op.state() != v1::OPERATION_STATE_RUNNING; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    ASSERT_TRUE(operations_->GetOperation(curator_->Context().get(), get, &op).ok());
-  }
+  op = WaitUntilRunning(*operations_, curator_->token(), op);
   ASSERT_EQ(op.state(), v1::OPERATION_STATE_RUNNING);
   EXPECT_EQ(op.attempts(), 1);
   server_->Stop(SIGKILL);

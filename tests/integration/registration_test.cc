@@ -31,6 +31,7 @@
 #include "gtbench/v1/registration.grpc.pb.h"
 #include "tests/integration/harness.h"
 #include "tests/integration/ingestion_reads.h"
+#include "tests/integration/operation_waits.h"
 #include "tests/support/test_data.h"
 
 namespace gtbench::testing {
@@ -130,15 +131,7 @@ class RegistrationTest : public ::testing::Test {
   }
 
   v1::Operation Wait(const std::string& name) {
-    v1::Operation op;
-    for (int i = 0; i < 12; ++i) {
-      v1::WaitOperationRequest wait;
-      wait.set_name(name);
-      wait.set_timeout_ms(10'000);
-      EXPECT_TRUE(operations_->WaitOperation(curator_->Context().get(), wait, &op).ok());
-      if (op.done()) break;
-    }
-    return op;
+    return WaitUntilDone(*operations_, curator_->token(), name);
   }
 
   grpc::Status GetStream(const std::string& name, v1::Stream* out) {
@@ -477,12 +470,7 @@ TEST_F(RegistrationTest, CancelledOrKilledRunsLeaveNoHalfWrittenStream) {
   Start({"--debug-hold-operation-ms", "600000"});
   v1::Operation op;
   ASSERT_TRUE(StartSequence(SequenceRequest(), &op, "", "tdk-1").ok());
-  v1::GetOperationRequest get;
-  get.set_name(op.name());
-  for (int i = 0; i < 200 && op.state() != v1::OPERATION_STATE_RUNNING; ++i) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    ASSERT_TRUE(operations_->GetOperation(curator_->Context().get(), get, &op).ok());
-  }
+  op = WaitUntilRunning(*operations_, curator_->token(), op);
   ASSERT_EQ(op.state(), v1::OPERATION_STATE_RUNNING);
   server_->Stop(SIGKILL);
 

@@ -10,29 +10,15 @@
 #include "common/trajectory/formats.h"
 #include "services/fusion/fusion_csv.h"
 #include "tests/services/fusion/simulation.h"
+#include "tests/support/scratch_dir.h"
 
 namespace gtbench::fusion {
 namespace {
 
 namespace fs = std::filesystem;
 
-class FuseCommandTest : public ::testing::Test {
+class FuseCommandTest : public gtbench::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gtb_fuse_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-            "_" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& text) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << text;
-    return path;
-  }
-
-  fs::path dir_;
 };
 
 std::string D(double v) {

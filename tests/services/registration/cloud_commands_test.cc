@@ -15,24 +15,15 @@
 #include <nlohmann/json.hpp>
 
 #include "common/pointcloud/formats.h"
+#include "tests/support/scratch_dir.h"
 
 namespace gtbench::registration {
 namespace {
 
 namespace fs = std::filesystem;
 
-class CloudCommandsTest : public ::testing::Test {
+class CloudCommandsTest : public gtbench::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gtb_cloud_cmd_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
   // Runs `gtbench <args...>` in process; fills out_ and err_.
   int Run(std::vector<std::string> args) {
     args.insert(args.begin(), "gtbench");
@@ -45,7 +36,6 @@ class CloudCommandsTest : public ::testing::Test {
     return code;
   }
 
-  fs::path dir_;
   std::string out_;
   std::string err_;
 };

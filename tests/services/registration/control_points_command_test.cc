@@ -2,6 +2,7 @@
 // exit code 2 for bad flags (before any file is read) and 3 for rejected
 // files, the message naming file and line.
 #include "services/registration/control_points_command.h"
+#include "tests/support/scratch_dir.h"
 
 #include <unistd.h>
 
@@ -17,22 +18,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-class ControlPointsCommandTest : public ::testing::Test {
+class ControlPointsCommandTest : public gtbench::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gtb_cp_cmd_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Write(const std::string& name, const std::string& content) {
-    const std::string path = (dir_ / name).string();
-    std::ofstream(path) << content;
-    return path;
-  }
-
   int Run(std::vector<std::string> args) {
     args.insert(args.begin(), "control-points");
     std::vector<const char*> argv;
@@ -45,7 +32,6 @@ class ControlPointsCommandTest : public ::testing::Test {
     return code;
   }
 
-  fs::path dir_;
   std::string out_;
   std::string err_;
 };

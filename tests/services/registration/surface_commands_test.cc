@@ -17,24 +17,15 @@
 #include "services/registration/cloud_commands.h"
 #include "services/registration/reconstruct_command.h"
 #include "tests/support/test_data.h"
+#include "tests/support/scratch_dir.h"
 
 namespace gtbench::registration {
 namespace {
 
 namespace fs = std::filesystem;
 
-class SurfaceCommandsTest : public ::testing::Test {
+class SurfaceCommandsTest : public gtbench::testing::ScratchDirTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("gtb_surface_cmd_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
-
   // `gtbench reconstruct <args...>` in process.
   int Reconstruct(std::vector<std::string> args) {
     args.insert(args.begin(), "reconstruct");
@@ -46,7 +37,6 @@ class SurfaceCommandsTest : public ::testing::Test {
     return Call(args, &RunCloudCommandLine);
   }
 
-  fs::path dir_;
   std::string out_;
   std::string err_;
 
