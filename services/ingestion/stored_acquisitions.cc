@@ -66,13 +66,14 @@ absl::StatusOr<IncomingAcquisition> CloudAcquisition(const StreamRef& stream,
   return in;
 }
 
-absl::StatusOr<IncomingAcquisition> PoseAcquisition(const StreamRef& stream,
-                                                    std::string_view gateway, int64_t seq,
-                                                    int64_t device_time_ns,
-                                                    int64_t receive_time_ns,
-                                                    const v1::PosePayload& pose) {
-  v1::Acquisition a;
-  *a.mutable_pose() = pose;
+absl::StatusOr<IncomingAcquisition> PayloadAcquisition(const StreamRef& stream,
+                                                       std::string_view gateway, int64_t seq,
+                                                       int64_t device_time_ns,
+                                                       int64_t receive_time_ns,
+                                                       const v1::Acquisition& a) {
+  if (a.has_point_cloud()) {
+    return absl::InvalidArgumentError("a point cloud goes through CloudAcquisition");
+  }
   GTB_RETURN_IF_ERROR(CheckPayload(a, stream.stream.kind,
                                    StrCat("stream '", stream.stream.id, "' sequence number ", seq)));
   IncomingAcquisition in = Base(stream, gateway, seq, device_time_ns, receive_time_ns);

@@ -28,12 +28,12 @@ absl::StatusOr<IncomingAcquisition> CloudAcquisition(const StreamRef& stream,
                                                      int64_t receive_time_ns,
                                                      const PointCloud& cloud);
 
-// A pose-6dof acquisition for `stream`, its payload checked as a pushed
-// one is.
-absl::StatusOr<IncomingAcquisition> PoseAcquisition(const StreamRef& stream,
-                                                    std::string_view gateway, int64_t seq,
-                                                    int64_t device_time_ns,
-                                                    int64_t receive_time_ns,
-                                                    const v1::PosePayload& pose);
+// A non-cloud acquisition for `stream` holding `payload`'s payload (a pose,
+// odometry, ...), checked against the stream's kind as a pushed one is.
+absl::StatusOr<IncomingAcquisition> PayloadAcquisition(const StreamRef& stream,
+                                                       std::string_view gateway, int64_t seq,
+                                                       int64_t device_time_ns,
+                                                       int64_t receive_time_ns,
+                                                       const v1::Acquisition& payload);
 
 }  // namespace gtbench::ingestion

@@ -234,6 +234,47 @@ TEST_F(RegistrationTest, ACuratorRegistersTheThreeDtkSequenceThroughTheCli) {
   EXPECT_EQ(map_stream.acquisition_count(), 1);
 }
 
+// PCL's five organized Kinect captures (NaN where the camera saw nothing),
+// no initial guess: every pair registers, and the optimisation spreads the
+// drift of the chain over it (measured with point-to-plane: the 0 <- 4
+// pair's residual 3.05 -> 1.08 cm, all non-consecutive pairs 11.2 -> 4.0 cm
+// in sum).
+TEST_F(RegistrationTest, TheKinectPairwiseCapturesRegisterAndTheirFarPairsCloseBetter) {
+  GTB_REQUIRE_SHARED_DATA("scans/pcl_data_tutorials/pairwise/capture0005.pcd");
+  ASSERT_EQ(Cli({"dataset", "create", "--id", "kinect"}).exit_code, 0);
+  const CommandResult imported =
+      Cli({"import", "scans", SharedDataPath("scans/pcl_data_tutorials/pairwise").string(),
+           "--dataset", "kinect", "--skip-non-finite"});
+  ASSERT_EQ(imported.exit_code, 0) << imported.err;
+  v1::SequenceRegistrationRequest r;
+  r.set_scans("datasets/kinect/streams/scans");
+  r.mutable_settings()->set_method(v1::REGISTRATION_METHOD_PLANE);
+  r.mutable_settings()->set_voxel_m(0.02);
+  r.mutable_settings()->add_max_correspondence_distance_m(0.1);
+  r.mutable_settings()->add_max_correspondence_distance_m(0.05);
+  r.mutable_settings()->set_threads(2);
+  r.set_pose_stream("registered");
+  v1::Operation op;
+  ASSERT_TRUE(StartSequence(r, &op).ok());
+  const v1::Operation done = Wait(op.name());
+  ASSERT_EQ(done.state(), v1::OPERATION_STATE_SUCCEEDED) << done.error().message();
+  v1::SequenceRegistrationResult result;
+  ASSERT_TRUE(done.response().UnpackTo(&result));
+  ASSERT_EQ(result.scans_size(), 5);
+  ASSERT_EQ(result.pairs_size(), 10);  // the complete graph
+  double before = 0, after = 0;
+  for (const v1::PairReport& p : result.pairs()) {
+    if (p.consecutive()) {
+      EXPECT_GT(p.fitness(), 0.7) << p.i() << " <- " << p.j();
+      continue;
+    }
+    EXPECT_TRUE(p.used()) << p.i() << " <- " << p.j();
+    before += p.residual_sequential_m();
+    after += p.residual_optimized_m();
+  }
+  EXPECT_LT(after, 0.5 * before) << before << " -> " << after;
+}
+
 TEST_F(RegistrationTest, PairsRegisterWhileTheCallerWaitsInlineOrFromStoredScans) {
   GTB_REQUIRE_SHARED_DATA("scans/pcl_test/bun4.pcd");
   const std::string bun0 = SharedDataPath("scans/pcl_test/bun0.pcd").string();

@@ -85,7 +85,9 @@ absl::StatusOr<Plan> MakePlan(const v1::SequenceRegistrationRequest& r,
   if (!r.initial_poses().empty()) {
     GTB_ASSIGN_OR_RETURN(StreamRef poses,
                          FindStream(deps.ingestion, r.initial_poses(), "request.initial_poses",
-                                    {StreamKind::kPose6Dof, StreamKind::kPose3Dof}, curator));
+                                    {StreamKind::kPose6Dof, StreamKind::kPose3Dof,
+                                     StreamKind::kOdometry},
+                                    curator));
     if (poses.stream.dataset_id != dataset) {
       return absl::InvalidArgumentError(
           "request.initial_poses: must be a stream of the scans' dataset");
@@ -185,10 +187,17 @@ absl::StatusOr<std::vector<Eigen::Matrix4d>> InitialPoses(const Plan& plan,
           SE3 T;
           if (a.has_pose()) {
             T = SE3Of(a.pose().pose());
-          } else {
+          } else if (a.has_planar_pose()) {
             const auto& p = a.planar_pose();
             T.R = Eigen::AngleAxisd(p.theta_rad(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
             T.t = {p.x_m(), p.y_m(), 0};
+          } else if (a.odometry().has_pose()) {
+            // The gateway's integrated wheel odometry; counters alone give none.
+            const auto& o = a.odometry();
+            T.R = Eigen::AngleAxisd(o.theta_rad(), Eigen::Vector3d::UnitZ()).toRotationMatrix();
+            T.t = {o.x_m(), o.y_m(), 0};
+          } else {
+            continue;
           }
           // Two gateways recording one device: the first row of a stamp.
           if (!poses.empty() && row.device_time_ns <= poses.back().first) continue;
@@ -368,12 +377,12 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
   std::vector<ingestion::IncomingAcquisition> poses;
   const int64_t now = NowNs();
   for (size_t k = 0; k < n; ++k) {
-    v1::PosePayload payload;
-    *payload.mutable_pose() = PoseFromTransform(sequence.optimized[k]);
-    GTB_ASSIGN_OR_RETURN(auto in, ingestion::PoseAcquisition(pose_stream, gateway,
-                                                             static_cast<int64_t>(k),
-                                                             plan.rows[k].device_time_ns, now,
-                                                             payload));
+    v1::Acquisition pose;
+    *pose.mutable_pose()->mutable_pose() = PoseFromTransform(sequence.optimized[k]);
+    GTB_ASSIGN_OR_RETURN(auto in, ingestion::PayloadAcquisition(pose_stream, gateway,
+                                                                static_cast<int64_t>(k),
+                                                                plan.rows[k].device_time_ns, now,
+                                                                pose));
     poses.push_back(std::move(in));
   }
   GTB_ASSIGN_OR_RETURN(bool already, Publish(deps.ingestion, pose_stream, gateway,

@@ -49,31 +49,50 @@ class SequenceJobTest : public ingestion::testing::IngestionStoreTest {
     odom.kind = StreamKind::kPose6Dof;
     odom.frame = "odom";
     ASSERT_TRUE(store_->CreateStream(odom).ok());
+    ingestion::Stream wheels = odom;
+    wheels.id = "wheels";
+    wheels.kind = StreamKind::kOdometry;
+    ASSERT_TRUE(store_->CreateStream(wheels).ok());
+    auto wheels_ref = store_->GetStream("lab", "wheels");
+    ASSERT_TRUE(wheels_ref.ok());
     auto scan_ref = store_->GetStream("lab", "scans");
     auto odom_ref = store_->GetStream("lab", "odom");
     ASSERT_TRUE(scan_ref.ok() && odom_ref.ok());
     const PointCloud scene = MakeScene(800);
-    std::vector<ingestion::IncomingAcquisition> clouds, poses;
+    std::vector<ingestion::IncomingAcquisition> clouds, poses, odometry;
     for (int k = 0; k < kScans; ++k) {
       // What the scanner at Truth(k) sees of the scene.
       const PointCloud seen = TransformPointCloud(scene, Truth(k).inverse());
       auto cloud = ingestion::CloudAcquisition(*scan_ref, "rig", k + 1, k * kSecond, 0, seen);
       ASSERT_TRUE(cloud.ok()) << cloud.status();
       clouds.push_back(std::move(*cloud));
+      // Wheel odometry with the gateway's integrated planar pose (the truth
+      // is planar), at the scan's own stamp; a counters-only row between.
+      v1::Acquisition wheel;
+      wheel.mutable_odometry()->set_left_count(100u * k);
+      odometry.push_back(*ingestion::PayloadAcquisition(*wheels_ref, "rig", 2 * k + 1,
+                                                        k * kSecond - 1, 0, wheel));
+      wheel.mutable_odometry()->set_has_pose(true);
+      wheel.mutable_odometry()->set_x_m(Truth(k)(0, 3));
+      wheel.mutable_odometry()->set_y_m(Truth(k)(1, 3));
+      wheel.mutable_odometry()->set_theta_rad(0.05 * k);
+      odometry.push_back(*ingestion::PayloadAcquisition(*wheels_ref, "rig", 2 * k + 2,
+                                                        k * kSecond, 0, wheel));
       // Odometry drifting off: 10 cm and 2 deg per scan, before and after.
       for (int side : {-1, 1}) {
         const Eigen::Matrix4d drift =
             MakeTransform(Eigen::Vector3d::UnitZ(), 0.035 * k, Eigen::Vector3d(0.1 * k, 0, 0));
-        v1::PosePayload pose;
-        *pose.mutable_pose() = PoseFromTransform(Truth(k) * drift);
-        auto in = ingestion::PoseAcquisition(*odom_ref, "rig", 2 * k + (side > 0),
-                                             k * kSecond + side * kSecond / 4, 0, pose);
+        v1::Acquisition pose;
+        *pose.mutable_pose()->mutable_pose() = PoseFromTransform(Truth(k) * drift);
+        auto in = ingestion::PayloadAcquisition(*odom_ref, "rig", 2 * k + (side > 0),
+                                                k * kSecond + side * kSecond / 4, 0, pose);
         ASSERT_TRUE(in.ok()) << in.status();
         poses.push_back(std::move(*in));
       }
     }
     ASSERT_TRUE(store_->CommitBatch(clouds)->refusal.ok());
     ASSERT_TRUE(store_->CommitBatch(poses)->refusal.ok());
+    ASSERT_TRUE(store_->CommitBatch(odometry)->refusal.ok());
   }
 
   v1::SequenceRegistrationRequest Request() const {
@@ -181,6 +200,20 @@ TEST_P(SequenceJobTest, ACancelledOrRefusedRunWritesNothing) {
   const absl::Status one = CheckSequenceRequest(r, deps);
   EXPECT_EQ(one.code(), absl::StatusCode::kFailedPrecondition);
   EXPECT_NE(one.message().find("1 scans"), std::string_view::npos) << one;
+}
+
+TEST_P(SequenceJobTest, WheelOdometryWithAnIntegratedPoseSeedsTheScans) {
+  v1::SequenceRegistrationRequest r = Request();
+  r.set_initial_poses("datasets/lab/streams/wheels");
+  r.clear_map_stream();
+  auto result = Run(r, 11);
+  ASSERT_TRUE(result.ok()) << result.status();
+  for (int k = 0; k < kScans; ++k) {
+    // Exactly the truth (the counters-only rows were skipped), so the
+    // registration stays there.
+    EXPECT_LT((MatrixOf(result->scans(k).initial()) - Truth(k)).norm(), 1e-9) << k;
+    EXPECT_LT(TranslationErrorM(MatrixOf(result->scans(k).optimized()), Truth(k)), 0.005) << k;
+  }
 }
 
 GTB_INSTANTIATE_INGESTION_BACKENDS(SequenceJobTest);
