@@ -123,6 +123,20 @@ std::string RegisterSequenceReportToJson(const RegisterSequenceReport& report) {
                      {"residual_optimized", EdgeResidual(report.result.optimized, e).norm()}});
   }
   out["edges"] = edges;
+  // Every pair tried (those below min_fitness are not edges), as the
+  // server's per-pair report gives them.
+  nlohmann::json pairs = nlohmann::json::array();
+  for (const PairOutcome& p : report.result.pairs) {
+    pairs.push_back({{"i", p.i},
+                     {"j", p.j},
+                     {"consecutive", p.consecutive},
+                     {"converged", p.converged},
+                     {"iterations", p.iterations},
+                     {"fitness", p.fitness},
+                     {"inlier_rmse", p.inlier_rmse},
+                     {"used", p.used}});
+  }
+  out["pairs"] = pairs;
   nlohmann::json sequential = nlohmann::json::array(), optimized = nlohmann::json::array();
   for (const auto& T : report.result.sequential) sequential.push_back(Matrix(T));
   for (const auto& T : report.result.optimized) optimized.push_back(Matrix(T));

@@ -41,6 +41,11 @@ TEST(RegisterSequenceCommandTest, ThreeDtkScansCloseTheirLoopAndThePosesAreWritt
   EXPECT_EQ(loop["i"], 0);
   EXPECT_EQ(loop["j"], 2);
   EXPECT_LT(loop["residual_optimized"].get<double>(), loop["residual_sequential"].get<double>());
+  ASSERT_EQ(json["pairs"].size(), 3u);
+  EXPECT_TRUE(json["pairs"][0]["consecutive"].get<bool>());
+  EXPECT_FALSE(json["pairs"][2]["consecutive"].get<bool>());
+  EXPECT_GT(json["pairs"][2]["fitness"].get<double>(), 0.3);
+  EXPECT_TRUE(json["pairs"][2]["used"].get<bool>());
   ASSERT_EQ(json["optimized"].size(), 3u);
   EXPECT_EQ(json["optimized"][0].size(), 4u);
   auto written = ReadTrajectoryFile(out.string(), TrajectoryFormat::kKitti);
