@@ -408,6 +408,20 @@ TEST_F(RegistrationTest, HostilePairRequestsGetTheFieldNamedAndNoCrash) {
   r.mutable_source()->mutable_stored()->set_stream(std::string(1 << 20, 'a'));
   expect(r, grpc::StatusCode::INVALID_ARGUMENT, "source.stored.stream");
 
+  r = good;
+  r.mutable_settings()->set_voxel_m(1e-300);  // more voxels than a grid can index
+  expect(r, grpc::StatusCode::INVALID_ARGUMENT, "voxel");
+  // Settings at their extremes are answered, not crashed on.
+  r = good;
+  r.mutable_settings()->set_trim_fraction(1e-9);
+  r.mutable_settings()->set_threads(1'000'000);
+  r.mutable_settings()->set_kernel(v1::ROBUST_KERNEL_CAUCHY);
+  r.mutable_settings()->set_kernel_width(1e308);
+  r.mutable_settings()->add_max_correspondence_distance_m(1e300);
+  const grpc::Status extreme = call(r);
+  EXPECT_TRUE(extreme.ok() || extreme.error_code() == grpc::StatusCode::INVALID_ARGUMENT)
+      << extreme.error_message();
+
   // Clouds that do not overlap: answered, as not converged with no fitness.
   PointCloud far = cube;
   for (auto& p : far.points) p += Eigen::Vector3d(50, 0, 0);
