@@ -127,7 +127,7 @@ namespace {
 // nodes; `then(i, cov)` runs on the same thread right after.
 template <typename Then>
 void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTree& tree, int k,
-                          int threads, const Then& then) {
+                          int threads, double eps, const Then& then) {
   const std::vector<uint32_t>& order = tree.leaf_order();
   const size_t want = std::min(size_t(std::max(1, k)), points.size());
   ParallelForRanges(threads, order.size(), [&](size_t begin, size_t end) {
@@ -147,7 +147,8 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
         }
         bound = bound * (1 + 1e-9) + 1e-300;
       }
-      found = tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
+      found = eps > 0 ? tree.ApproxKnnWithin(points[i], want, bound, eps, idx.data(), sq.data())
+                      : tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
       // One pass: sum and sum of outer products, centred on the query
       // point so the subtraction loses nothing for far-off coordinates.
       const Eigen::Vector3d& origin = points[i];
@@ -168,6 +169,10 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
 absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& options,
                                     bool normals) {
   if (options.k < 3) return absl::InvalidArgumentError("normals need k >= 3 neighbours");
+  if (!(options.knn_eps >= 0) || !std::isfinite(options.knn_eps)) {
+    return absl::InvalidArgumentError(
+        StrCat("normals: k-NN eps must be finite and >= 0, got ", options.knn_eps));
+  }
   if (cloud->size() < 3) {
     return absl::InvalidArgumentError(
         StrCat("normals need at least 3 points, got ", cloud->size()));
@@ -175,7 +180,7 @@ absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& opti
   const KdTree tree(cloud->points);
   if (normals) cloud->normals.resize(cloud->size());
   cloud->covariances.resize(cloud->size());
-  ForEachNeighbourhood(cloud->points, tree, options.k, options.threads,
+  ForEachNeighbourhood(cloud->points, tree, options.k, options.threads, options.knn_eps,
                        [&](uint32_t i, const Eigen::Matrix3d& cov) {
                          cloud->covariances[i] = cov;
                          if (!normals) return;
@@ -199,9 +204,10 @@ absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options
 }
 
 std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
-                                                      const KdTree& tree, int k, int threads) {
+                                                      const KdTree& tree, int k, int threads,
+                                                      double knn_eps) {
   std::vector<Eigen::Matrix3d> out(points.size());
-  ForEachNeighbourhood(points, tree, std::max(1, k), threads,
+  ForEachNeighbourhood(points, tree, std::max(1, k), threads, knn_eps,
                        [&](uint32_t i, const Eigen::Matrix3d& cov) { out[i] = cov; });
   return out;
 }

@@ -34,6 +34,9 @@ struct NormalOptions {
   int threads = 1;
   // Normals point towards this viewpoint, as PCL's NormalEstimation.
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();
+  // (1 + eps)-approximate neighbours (KdTree::ApproxKnnWithin), >= 0.
+  // 0, exact, by default: normals feed surfaces and the PCL comparisons.
+  double knn_eps = 0;
 };
 
 // Fills normals (the eigenvector of the smallest eigenvalue of the
@@ -45,8 +48,10 @@ absl::Status EstimateNormalsAndCovariances(PointCloud* cloud, const NormalOption
 absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options);
 
 // The covariances EstimateCovariances computes, through a `tree` built on
-// `points` (so a caller that needs the tree anyway builds it once); k >= 1.
+// `points` (so a caller that needs the tree anyway builds it once); k >= 1,
+// knn_eps >= 0 as NormalOptions::knn_eps.
 std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
-                                                      const KdTree& tree, int k, int threads);
+                                                      const KdTree& tree, int k, int threads,
+                                                      double knn_eps = 0);
 
 }  // namespace gtbench::registration

@@ -15,6 +15,7 @@ class NearestResult {
  public:
   explicit NearestResult(double max_sq) : worst_(max_sq) {}
   double worst() const { return worst_; }
+  double prune_worst() const { return worst_; }
   void Add(double sq, uint32_t index) {
     worst_ = sq;
     index_ = index;
@@ -31,9 +32,12 @@ class NearestResult {
 
 class KnnResult {
  public:
-  KnnResult(size_t k, double max_sq, uint32_t* indices, double* sq)
-      : k_(k), bound_(max_sq), indices_(indices), sq_(sq) {}
+  // `prune_scale` = 1 / (1 + eps)^2 shrinks the bound branches are
+  // compared against (not the one candidates are): 1 is the exact search.
+  KnnResult(size_t k, double max_sq, uint32_t* indices, double* sq, double prune_scale = 1.0)
+      : k_(k), bound_(max_sq), prune_scale_(prune_scale), indices_(indices), sq_(sq) {}
   double worst() const { return count_ < k_ ? bound_ : sq_[k_ - 1]; }
+  double prune_worst() const { return worst() * prune_scale_; }
   // Insertion from the back: k is small (20), and most candidates beat
   // only the last few.
   void Add(double sq, uint32_t index) {
@@ -51,6 +55,7 @@ class KnnResult {
  private:
   size_t k_;
   double bound_;
+  double prune_scale_;
   size_t count_ = 0;
   uint32_t* indices_;
   double* sq_;
@@ -141,7 +146,7 @@ void KdTree::Search(uint32_t id, const double* q, double* offset, double min_sq,
   Search(near, q, offset, min_sq, r);
   const double old = offset[dim];
   const double far_sq = min_sq - old * old + cut * cut;
-  if (far_sq < r->worst()) {
+  if (far_sq < r->prune_worst()) {
     offset[dim] = cut;
     Search(far, q, offset, far_sq, r);
     offset[dim] = old;
@@ -183,6 +188,15 @@ size_t KdTree::KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_d
                          uint32_t* indices, double* sq_dists) const {
   if (size() == 0 || k == 0) return 0;
   KnnResult result(std::min(k, size()), max_sq_dist, indices, sq_dists);
+  Run(query, &result);
+  return result.count();
+}
+
+size_t KdTree::ApproxKnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist,
+                               double eps, uint32_t* indices, double* sq_dists) const {
+  if (size() == 0 || k == 0) return 0;
+  const double scale = 1.0 / ((1.0 + std::max(0.0, eps)) * (1.0 + std::max(0.0, eps)));
+  KnnResult result(std::min(k, size()), max_sq_dist, indices, sq_dists, scale);
   Run(query, &result);
   return result.count();
 }

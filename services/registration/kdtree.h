@@ -37,6 +37,14 @@ class KdTree {
   size_t KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist, uint32_t* indices,
                    double* sq_dists) const;
 
+  // KnnWithin, approximate: a branch is skipped when its cell distance
+  // times (1 + eps)^2 exceeds the current k-th distance (Arya and Mount's
+  // (1 + eps) search, nanoflann's `eps`), so the i-th neighbour returned is
+  // within (1 + eps) of the true i-th. eps = 0 is KnnWithin exactly; eps
+  // must be >= 0. Distances returned are exact, for the points returned.
+  size_t ApproxKnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist, double eps,
+                         uint32_t* indices, double* sq_dists) const;
+
   size_t size() const { return order_.size(); }
 
   // The points' indices in leaf order. Neighbours in space are neighbours

@@ -62,6 +62,20 @@ std::vector<Eigen::Matrix3d> RegularizeCovariances(const std::vector<Eigen::Matr
   return out;
 }
 
+// The inverse of a symmetric 3x3 by its six distinct cofactors. GICP's
+// fused covariance C_t + R C_s R^T is a sum of two regularised
+// covariances (eigenvalues >= 1e-3 each), so it is well conditioned and
+// needs no pivoting.
+Eigen::Matrix3d SymmetricInverse(const Eigen::Matrix3d& C) {
+  const double a = C(0, 0), b = C(0, 1), c = C(0, 2), d = C(1, 1), e = C(1, 2), f = C(2, 2);
+  const double m00 = d * f - e * e, m01 = c * e - b * f, m02 = b * e - c * d;
+  const double m11 = a * f - c * c, m12 = b * c - a * e, m22 = a * d - b * b;
+  const double inv_det = 1.0 / (a * m00 + b * m01 + c * m02);
+  Eigen::Matrix3d W;
+  W << m00, m01, m02, m01, m11, m12, m02, m12, m22;
+  return W * inv_det;
+}
+
 struct System {
   Matrix6d H = Matrix6d::Zero();
   Vector6d g = Vector6d::Zero();
@@ -191,7 +205,7 @@ class Problem {
             } else if (method == RegistrationMethod::kGicp) {
               const Eigen::Matrix3d C =
                   target_cov_[j] + R * source_cov_[i] * R.transpose();
-              const Eigen::Matrix3d W = C.inverse();
+              const Eigen::Matrix3d W = SymmetricInverse(C);
               const Eigen::Vector3d We = W * e;
               const double r2 = e.dot(We);
               const double w = robust ? KernelWeight(options_.kernel, options_.kernel_width,
@@ -256,6 +270,10 @@ absl::Status CheckOptions(const IcpOptions& o) {
   }
   if (o.kernel != RobustKernel::kNone && !(o.kernel_width > 0)) {
     return absl::InvalidArgumentError("robust kernel width must be positive");
+  }
+  if (!(o.covariance_knn_eps >= 0) || !std::isfinite(o.covariance_knn_eps)) {
+    return absl::InvalidArgumentError(
+        StrCat("covariance k-NN eps must be finite and >= 0, got ", o.covariance_knn_eps));
   }
   if (o.threads < 1) return absl::InvalidArgumentError(StrCat("threads must be >= 1, got ", o.threads));
   return absl::OkStatus();
@@ -343,7 +361,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
       const KdTree source_tree(source.points);
       source_cov = RegularizeCovariances(
           NeighbourhoodCovariances(source.points, source_tree, options.neighbours,
-                                   options.threads),
+                                   options.threads, options.covariance_knn_eps),
           options.threads);
       source_order = source_tree.leaf_order();
     }
@@ -351,7 +369,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
         target.has_covariances()
             ? target.covariances
             : NeighbourhoodCovariances(target.points, target_tree, options.neighbours,
-                                       options.threads),
+                                       options.threads, options.covariance_knn_eps),
         options.threads);
   }
 

@@ -34,6 +34,11 @@ struct IcpOptions {
   // Neighbours for normals / covariances the method needs and the clouds
   // lack.
   int neighbours = 20;
+  // GICP covariances from (1 + eps)-approximate neighbours (>= 0; see
+  // KdTree::ApproxKnnWithin). 0, exact, by default: eps 1 and 2 saved time
+  // only on one pair and lost translation accuracy on two
+  // (services/registration/README.md).
+  double covariance_knn_eps = 0;
 };
 
 struct IcpResult {

@@ -3,9 +3,11 @@
 // same stopping rule (64 iterations, 0.1 deg / 1 mm update), on the real
 // pairs of ../shared/data/scans. First prints the error against each pair's
 // known transform, then (with --robustness) success rates from perturbed
-// starts, then runs the Google Benchmark timings.
+// starts, then runs the Google Benchmark timings. --covariance_eps=X sets
+// IcpOptions::covariance_knn_eps for our GICP (to measure it).
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -129,6 +131,9 @@ std::vector<Pair>& Pairs() {
   return pairs;
 }
 
+// --covariance_eps=X overrides IcpOptions::covariance_knn_eps (to measure it).
+double g_covariance_eps = -1;
+
 const char* kMethodNames[] = {"icp", "plane", "gicp"};
 
 IcpOptions OurOptions(const Pair& pair, int method, int threads) {
@@ -139,6 +144,7 @@ IcpOptions OurOptions(const Pair& pair, int method, int threads) {
   o.rotation_eps_rad = 0.1 * kDeg;
   o.translation_eps_m = 1e-3;
   o.threads = threads;
+  if (g_covariance_eps >= 0) o.covariance_knn_eps = g_covariance_eps;
   return o;
 }
 
@@ -288,6 +294,8 @@ int main(int argc, char** argv) {
   for (int i = 0; i < argc; ++i) {
     if (std::strcmp(argv[i], "--robustness") == 0) {
       robustness = true;
+    } else if (std::strncmp(argv[i], "--covariance_eps=", 17) == 0) {
+      g_covariance_eps = std::atof(argv[i] + 17);
     } else if (std::strncmp(argv[i], "--trials=", 9) == 0) {
       trials = std::atoi(argv[i] + 9);
     } else {

@@ -4,15 +4,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <vector>
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
+#include "common/pointcloud/formats.h"
 #include "services/registration/filters.h"
 #include "services/registration/kdtree.h"
 #include "tests/services/registration/synthetic_scene.h"
+#include "tests/support/test_data.h"
 
 namespace gtbench::registration {
 namespace {
@@ -230,6 +235,86 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
       EXPECT_FALSE(tree.NearestWithin(query, sorted[0] * 0.5, &nearest, &nearest_sq));
     }
   }
+}
+
+// eps = 0 is the exact search, bit for bit; eps > 0 keeps Arya and
+// Mount's guarantee: the i-th returned is within (1 + eps) of the true i-th
+// (brute force), and its distance is exact for the point it names.
+TEST(KdTreeTest, ApproxKnnIsExactAtZeroAndWithinOnePlusEps) {
+  const std::vector<Eigen::Vector3d> points = MakeScene(60).points;
+  const KdTree tree(points);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 7.0);
+  const double inf = std::numeric_limits<double>::infinity();
+  size_t differ = 0;
+  for (int q = 0; q < 300; ++q) {
+    const Eigen::Vector3d query(u(rng), u(rng), 0.5 * u(rng));
+    std::vector<double> all;
+    for (const Eigen::Vector3d& p : points) all.push_back((p - query).squaredNorm());
+    std::vector<double> sorted = all;
+    std::sort(sorted.begin(), sorted.end());
+    uint32_t exact_idx[20], idx[20];
+    double exact_sq[20], sq[20];
+    ASSERT_EQ(tree.KnnWithin(query, 20, inf, exact_idx, exact_sq), 20u);
+    ASSERT_EQ(tree.ApproxKnnWithin(query, 20, inf, 0.0, idx, sq), 20u);
+    for (int j = 0; j < 20; ++j) {
+      EXPECT_EQ(idx[j], exact_idx[j]);
+      EXPECT_EQ(sq[j], exact_sq[j]);
+    }
+    for (double eps : {0.5, 2.0}) {
+      ASSERT_EQ(tree.ApproxKnnWithin(query, 20, inf, eps, idx, sq), 20u);
+      for (int j = 0; j < 20; ++j) {
+        EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
+        EXPECT_LE(std::sqrt(sq[j]), (1 + eps) * std::sqrt(sorted[size_t(j)]) * (1 + 1e-12));
+        if (sq[j] != sorted[size_t(j)]) ++differ;
+      }
+    }
+  }
+  EXPECT_GT(differ, 0u);  // the pruning does prune on this cloud
+}
+
+// On a real scan (small_gicp's source, 0.25 m voxels, as the benchmark
+// uses it): with eps = 1 the covariances' smallest-eigenvalue direction
+// (the GICP disc's normal) moves, which is why eps is 0 by default.
+// Measured: median 2.2 deg, 95th percentile 38 deg; the bounds (5, 60) state
+// that and leave some margin.
+TEST(CovarianceTest, ApproximateNeighboursKeepTheDiscs) {
+  GTB_REQUIRE_SHARED_DATA("scans/small_gicp/source.ply");
+  absl::StatusOr<PointCloud> raw =
+      ReadPointCloudFile(::gtbench::testing::SharedDataPath("scans/small_gicp/source.ply"));
+  ASSERT_TRUE(raw.ok()) << raw.status();
+  absl::StatusOr<PointCloud> cloud = VoxelGridDownsample(*raw, 0.25);
+  ASSERT_TRUE(cloud.ok());
+  const KdTree tree(cloud->points);
+  const std::vector<Eigen::Matrix3d> exact =
+      NeighbourhoodCovariances(cloud->points, tree, 20, 1, 0.0);
+  const std::vector<Eigen::Matrix3d> approx =
+      NeighbourhoodCovariances(cloud->points, tree, 20, 1, 1.0);
+  PointCloud through_options = *cloud;
+  NormalOptions options;
+  ASSERT_TRUE(EstimateCovariances(&through_options, options).ok());
+  std::vector<double> angles_deg;
+  for (size_t i = 0; i < exact.size(); ++i) {
+    ASSERT_EQ(through_options.covariances[i], exact[i]);  // eps 0 is the default
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> a(exact[i]), b(approx[i]);
+    const double c = std::min(1.0, std::fabs(a.eigenvectors().col(0).dot(b.eigenvectors().col(0))));
+    angles_deg.push_back(std::acos(c) * 180 / M_PI);
+  }
+  std::sort(angles_deg.begin(), angles_deg.end());
+  const double median = angles_deg[angles_deg.size() / 2];
+  const double p95 = angles_deg[angles_deg.size() * 95 / 100];
+  std::printf("eps 1 normal change: median %.3f deg, 95th percentile %.3f deg\n", median, p95);
+  EXPECT_LT(median, 5.0);
+  EXPECT_LT(p95, 60.0);
+  EXPECT_GT(angles_deg.back(), 0.0);  // eps 1 does change some neighbourhoods
+  NormalOptions bad;
+  bad.knn_eps = -1;
+  EXPECT_FALSE(EstimateCovariances(&through_options, bad).ok());
+  bad.knn_eps = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_FALSE(EstimateCovariances(&through_options, bad).ok());
+  IcpOptions icp;
+  icp.covariance_knn_eps = -0.5;
+  EXPECT_FALSE(Align(*cloud, *cloud, Eigen::Matrix4d::Identity(), icp).ok());
 }
 
 TEST(KdTreeTest, SmallAndEmptySets) {
