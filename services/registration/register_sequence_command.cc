@@ -95,7 +95,7 @@ absl::StatusOr<RegisterSequenceReport> RegisterSequenceFiles(const RegisterSeque
   options.icp.threads = o.threads;
   options.pair_distance_m = o.pair_distance_m;
   options.min_fitness = o.min_fitness;
-  GTB_ASSIGN_OR_RETURN(report.result, RegisterSequence(scans, init, options));
+  GTB_ASSIGN_OR_RETURN(report.result, RegisterSequence(std::move(scans), init, options));
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!o.out_path.empty()) {
     Trajectory out;

@@ -2,6 +2,7 @@
 
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
+#include "services/registration/filters.h"
 
 namespace gtbench::registration {
 namespace {
@@ -29,7 +30,7 @@ absl::Status Report(const SequenceOptions& options, double done, size_t i, size_
 
 }  // namespace
 
-absl::StatusOr<SequenceResult> RegisterSequence(const std::vector<PointCloud>& scans,
+absl::StatusOr<SequenceResult> RegisterSequence(std::vector<PointCloud> scans,
                                                 const std::vector<Eigen::Matrix4d>& init,
                                                 const SequenceOptions& options) {
   if (scans.size() < 2) return absl::InvalidArgumentError("a sequence needs at least 2 scans");
@@ -38,6 +39,21 @@ absl::StatusOr<SequenceResult> RegisterSequence(const std::vector<PointCloud>& s
         StrCat(scans.size(), " scans but ", init.size(), " initial poses"));
   }
   const size_t n = scans.size();
+  NormalOptions normal_options;
+  normal_options.k = options.icp.neighbours;
+  normal_options.threads = options.icp.threads;
+  normal_options.knn_eps = options.icp.covariance_knn_eps;
+  for (size_t k = 0; k < n; ++k) {
+    absl::Status estimated = absl::OkStatus();
+    if (options.icp.method == RegistrationMethod::kPointToPlane && !scans[k].has_normals()) {
+      estimated = EstimateNormalsAndCovariances(&scans[k], normal_options);
+    } else if (options.icp.method == RegistrationMethod::kGicp && !scans[k].has_covariances()) {
+      estimated = EstimateCovariances(&scans[k], normal_options);
+    }
+    if (!estimated.ok()) {
+      return absl::InvalidArgumentError(StrCat("scan ", k, ": ", estimated.message()));
+    }
+  }
   // A pair that overlaps well but stopped at the iteration cap (slow along
   // a corridor, say) is still a usable edge: its fitness is the judge. Its
   // information is the ICP's J^T W J, so pairs with more and better

@@ -50,7 +50,11 @@ struct SequenceResult {
 };
 
 // `T_world_scan_init` (odometry, GT, or identities) seeds each pair's ICP.
-absl::StatusOr<SequenceResult> RegisterSequence(const std::vector<PointCloud>& scans,
+// Each scan takes part in several pairs, so what the method needs of it
+// (point-to-plane: normals; GICP: covariances) is estimated once, here, on
+// the scans taken by value, when they lack it; the answers are those of
+// estimating it per pair.
+absl::StatusOr<SequenceResult> RegisterSequence(std::vector<PointCloud> scans,
                                                 const std::vector<Eigen::Matrix4d>& T_world_scan_init,
                                                 const SequenceOptions& options);
 

@@ -237,7 +237,7 @@ TEST_F(RegistrationTest, ACuratorRegistersTheThreeDtkSequenceThroughTheCli) {
 // PCL's five organized Kinect captures (NaN where the camera saw nothing),
 // no initial guess: every pair registers, and the optimisation spreads the
 // drift of the chain over it (measured with point-to-plane: the 0 <- 4
-// pair's residual 3.05 -> 1.08 cm, all non-consecutive pairs 11.2 -> 4.0 cm
+// pair's residual 3.05 -> 1.08 cm, all non-consecutive pairs 11.5 -> 4.1 cm
 // in sum).
 TEST_F(RegistrationTest, TheKinectPairwiseCapturesRegisterAndTheirFarPairsCloseBetter) {
   GTB_REQUIRE_SHARED_DATA("scans/pcl_data_tutorials/pairwise/capture0005.pcd");

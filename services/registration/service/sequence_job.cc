@@ -323,7 +323,9 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
   options.progress = [&](double done, std::string_view stage) {
     return progress(0.15 + 0.7 * done, stage);
   };
-  auto registered = RegisterSequence(scans, init, options);
+  std::vector<size_t> points;
+  for (const PointCloud& scan : scans) points.push_back(scan.size());
+  auto registered = RegisterSequence(std::move(scans), init, options);
   if (!registered.ok()) {
     if (absl::IsCancelled(registered.status()) || absl::IsAborted(registered.status())) {
       return registered.status();
@@ -342,7 +344,7 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
     s->set_sequence_number(static_cast<uint64_t>(plan.rows[k].seq));
     s->set_gateway(plan.rows[k].gateway);
     s->set_device_time_ns(plan.rows[k].device_time_ns);
-    s->set_points(scans[k].size());
+    s->set_points(points[k]);
     *s->mutable_initial() = PoseFromTransform(init[k]);
     *s->mutable_sequential() = PoseFromTransform(sequence.sequential[k]);
     *s->mutable_optimized() = PoseFromTransform(sequence.optimized[k]);
@@ -368,7 +370,6 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
     p->set_residual_optimized_m(after.tail<3>().norm());
     p->set_residual_optimized_deg(AngleDeg(after));
   }
-  scans.clear();
 
   GTB_RETURN_IF_ERROR(progress(0.87, "storing the poses"));
   GTB_ASSIGN_OR_RETURN(const StreamRef pose_stream,
