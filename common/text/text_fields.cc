@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -69,6 +70,29 @@ std::string_view FieldProblem(std::string_view field, FieldType type) {
 }
 
 }  // namespace
+
+absl::StatusOr<std::vector<double>> ParseNumberList(std::string_view text) {
+  auto separator = [](char c) { return c == ',' || c == '\n' || IsSpace(c); };
+  std::vector<double> out;
+  size_t i = 0;
+  while (i < text.size()) {
+    if (separator(text[i])) {
+      ++i;
+      continue;
+    }
+    size_t j = i;
+    while (j < text.size() && !separator(text[j])) ++j;
+    const std::string_view token = text.substr(i, j - i);
+    double value;
+    const ParsedNumber parsed = ParseDoublePrefix(token.data(), token.data() + token.size(), &value);
+    if (parsed.error != NumberError::kNone || parsed.next != token.data() + token.size()) {
+      return absl::InvalidArgumentError(absl::StrCat(QuoteToken(token), " is not a finite number"));
+    }
+    out.push_back(value);
+    i = j;
+  }
+  return out;
+}
 
 absl::Status LineError(const SourceLine& at, std::string_view reason) {
   return absl::InvalidArgumentError(

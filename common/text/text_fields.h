@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <vector>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -125,6 +126,11 @@ class FieldCursor {
 // extra_columns_allowed), else the first column that does not parse:
 // `column 3 (ty): "abc" is not a number`.
 absl::Status DiagnoseLine(const SourceLine& at, std::string_view line, const LineLayout& layout);
+
+// Numbers separated by commas and/or whitespace, as in a 4x4 matrix file or
+// "2.5,1.0": each a whole finite double. INVALID_ARGUMENT naming the first
+// token that is not.
+absl::StatusOr<std::vector<double>> ParseNumberList(std::string_view text);
 
 // Appends the shortest text that reads back as exactly `value`.
 void AppendDouble(double value, std::string* out);

@@ -10,7 +10,8 @@ gtb_library(gtb_cli_remote
           remote_commands.cc remote_common.cc sequence_commands.cc submission_commands.cc
           token_commands.cc dataset_commands.cc import_commands.cc operation_commands.cc
           registration_commands.cc
-  DEPS gtb_cli gtb_protos gtb_server_common gtb_crypto gtb_ingestion_import gtb_ingestion_client)
+  DEPS gtb_cli gtb_protos gtb_server_common gtb_crypto gtb_ingestion_import gtb_ingestion_client
+       gtb_text)
 
 # Start-up time is most of what `gtbench --help` or a small `score` costs, and
 # on a VM it is dominated by the dynamic loader: mapping and relocating the

@@ -7,40 +7,13 @@
 
 #include "common/pointcloud/cloud_payload.h"
 #include "common/pointcloud/formats.h"
+#include "common/text/text_fields.h"
 #include "services/cli/exit_codes.h"
 #include "services/cli/json_output.h"
 #include "services/cli/remote_common.h"
 
 namespace gtbench::cli {
 namespace {
-
-// Numbers separated by commas and/or whitespace; nullopt on anything else.
-// The server judges what they mean (rigid, positive) and names the field.
-std::optional<std::vector<double>> ParseNumberList(std::string_view text) {
-  std::vector<double> out;
-  std::string token;
-  auto flush = [&]() -> bool {
-    if (token.empty()) return true;
-    size_t used = 0;
-    try {
-      out.push_back(std::stod(token, &used));
-    } catch (const std::exception&) {
-      return false;
-    }
-    const bool whole = used == token.size();
-    token.clear();
-    return whole;
-  };
-  for (char c : text) {
-    if (c == ',' || c == ' ' || c == '\t' || c == '\n' || c == '\r') {
-      if (!flush()) return std::nullopt;
-    } else {
-      token += c;
-    }
-  }
-  if (!flush()) return std::nullopt;
-  return out;
-}
 
 // A cloud file as an inline cloud; prints the reader's message on failure.
 bool InlineFromFile(const std::string& path, const char* flag, v1::InlineCloud* out) {
@@ -83,8 +56,9 @@ int RegistrationPair(const Flags& f) {
     else if (f.reg_method == "gicp") s.set_method(v1::REGISTRATION_METHOD_GICP);
     else return Usage("--method: \"" + Shown(f.reg_method) + "\" is not one of icp, plane, gicp");
     if (!f.max_corr.empty()) {
-      auto distances = ParseNumberList(f.max_corr);
-      if (!distances || distances->empty()) return Usage("--max-corr: not D[,D...]");
+      // The server judges what the numbers mean (positive, rigid) and names the field.
+      auto distances = text::ParseNumberList(f.max_corr);
+      if (!distances.ok() || distances->empty()) return Usage("--max-corr: not D[,D...]");
       for (double d : *distances) s.add_max_correspondence_distance_m(d);
     }
     s.set_max_iterations(f.max_iterations);
@@ -94,8 +68,8 @@ int RegistrationPair(const Flags& f) {
     if (!f.init.empty()) {
       auto text = Slurp(f.init);
       if (!text) return Usage("--init: cannot read " + f.init);
-      auto numbers = ParseNumberList(*text);
-      if (!numbers || numbers->size() != 16) {
+      auto numbers = text::ParseNumberList(*text);
+      if (!numbers.ok() || numbers->size() != 16) {
         std::cerr << "gtbench: --init: " << Shown(f.init)
                   << ": expected 16 numbers (a 4x4 matrix, row-major)\n";
         return kExitBadInput;

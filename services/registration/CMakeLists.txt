@@ -9,6 +9,9 @@ gtb_library(gtb_registration_core
   SOURCES filters.cc kdtree.cc pose_graph.cc registration.cc
           sequence_registration.cc statistical_filters.cc
   DEPS gtb_pointcloud gtb_stats gtb_base Eigen3::Eigen TBB::tbb)
+# The hot loops (k-NN, the Gauss-Newton sums) unroll and vectorise further
+# at -O3: 6-15 % off GICP on the real pairs (gtbench-registration-bench).
+target_compile_options(gtb_registration_core PRIVATE -O3)
 
 gtb_library(gtb_registration_global
   SOURCES global_registration.cc
@@ -22,7 +25,7 @@ target_compile_options(gtb_registration_global PRIVATE -Wno-array-bounds)
 
 gtb_library(gtb_registration_command
   SOURCES register_pair_command.cc register_sequence_command.cc
-  DEPS gtb_registration_global gtb_registration_core gtb_trajectory
+  DEPS gtb_registration_global gtb_registration_core gtb_trajectory gtb_text
   PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 # MLS smoothing and screened Poisson reconstruction (PCL's surface module,

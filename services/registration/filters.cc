@@ -124,7 +124,8 @@ namespace {
 
 // k-NN sample covariance (divided by the neighbours found) of each point,
 // visited in the tree's leaf order so consecutive queries share cached
-// nodes; `then(i, cov)` runs on the same thread right after.
+// nodes; `then(i, cov, indices, sq_dists, found)` runs on the same thread
+// right after.
 template <typename Then>
 void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTree& tree, int k,
                           int threads, double eps, const Then& then) {
@@ -161,7 +162,7 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
       }
       const double inv = 1.0 / double(found);
       const Eigen::Vector3d mean = sum * inv;
-      then(i, Eigen::Matrix3d(outer * inv - mean * mean.transpose()));
+      then(i, Eigen::Matrix3d(outer * inv - mean * mean.transpose()), idx.data(), sq.data(), found);
     }
   });
 }
@@ -181,7 +182,8 @@ absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& opti
   if (normals) cloud->normals.resize(cloud->size());
   cloud->covariances.resize(cloud->size());
   ForEachNeighbourhood(cloud->points, tree, options.k, options.threads, options.knn_eps,
-                       [&](uint32_t i, const Eigen::Matrix3d& cov) {
+                       [&](uint32_t i, const Eigen::Matrix3d& cov, const uint32_t*,
+                           const double*, size_t) {
                          cloud->covariances[i] = cov;
                          if (!normals) return;
                          Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
@@ -205,10 +207,25 @@ absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options
 
 std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
                                                       const KdTree& tree, int k, int threads,
-                                                      double knn_eps) {
+                                                      double knn_eps, NeighbourTable* table) {
   std::vector<Eigen::Matrix3d> out(points.size());
+  const size_t want = std::min(size_t(std::max(1, k)), points.size());
+  const bool fill = table != nullptr && knn_eps == 0;
+  if (table != nullptr) {
+    table->k = fill ? want : 0;
+    table->indices.assign(fill ? want * points.size() : 0, 0);
+    table->radius_sq.assign(fill ? points.size() : 0, 0);
+  }
   ForEachNeighbourhood(points, tree, std::max(1, k), threads, knn_eps,
-                       [&](uint32_t i, const Eigen::Matrix3d& cov) { out[i] = cov; });
+                       [&](uint32_t i, const Eigen::Matrix3d& cov, const uint32_t* idx,
+                           const double* sq, size_t found) {
+                         out[i] = cov;
+                         if (!fill) return;
+                         std::copy(idx, idx + found, &table->indices[i * want]);
+                         // A short list (never, with the bound ForEachNeighbourhood
+                         // sets) proves nothing: radius 0.
+                         table->radius_sq[i] = found == want ? sq[found - 1] : 0;
+                       });
   return out;
 }
 

@@ -47,11 +47,25 @@ absl::Status EstimateNormalsAndCovariances(PointCloud* cloud, const NormalOption
 // Only the covariances (GICP needs no normals): one k-NN query per point.
 absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options);
 
+// The k nearest of each point, itself included, kept from a covariance
+// pass: `indices` holds k per point (k = min(requested, points)), and
+// `radius_sq` the farthest one's squared distance. Every point nearer than
+// that radius is in the list, which lets a nearest-neighbour search near a
+// listed point be answered, and proved exact, from the list alone.
+struct NeighbourTable {
+  size_t k = 0;
+  std::vector<uint32_t> indices;
+  std::vector<double> radius_sq;
+};
+
 // The covariances EstimateCovariances computes, through a `tree` built on
 // `points` (so a caller that needs the tree anyway builds it once); k >= 1,
-// knn_eps >= 0 as NormalOptions::knn_eps.
+// knn_eps >= 0 as NormalOptions::knn_eps. With `table` and exact
+// neighbours (knn_eps 0), also fills it; with knn_eps > 0 it is cleared,
+// as approximate lists prove nothing.
 std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::Vector3d>& points,
                                                       const KdTree& tree, int k, int threads,
-                                                      double knn_eps = 0);
+                                                      double knn_eps = 0,
+                                                      NeighbourTable* table = nullptr);
 
 }  // namespace gtbench::registration

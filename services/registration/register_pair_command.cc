@@ -8,37 +8,17 @@
 #include "common/pointcloud/formats.h"
 #include "common/status/status_macros.h"
 #include "common/strings/str_cat.h"
+#include "common/text/text_fields.h"
 #include "services/registration/filters.h"
 #include "services/registration/global_registration.h"
 
 namespace gtbench::registration {
 namespace {
 
-// Numbers separated by whitespace and commas.
+// Numbers separated by whitespace and commas, the error naming the flag.
 absl::StatusOr<std::vector<double>> ParseNumbers(std::string_view text, std::string_view name) {
-  std::vector<double> values;
-  size_t i = 0;
-  while (i < text.size()) {
-    const char c = text[i];
-    if (c == ',' || c == ' ' || c == '\t' || c == '\n' || c == '\r') {
-      ++i;
-      continue;
-    }
-    size_t j = i;
-    while (j < text.size() && text[j] != ',' && text[j] != ' ' && text[j] != '\t' &&
-           text[j] != '\n' && text[j] != '\r') {
-      ++j;
-    }
-    const std::string token(text.substr(i, j - i));
-    char* end = nullptr;
-    const double v = std::strtod(token.c_str(), &end);
-    if (end != token.c_str() + token.size() || !std::isfinite(v)) {
-      return absl::InvalidArgumentError(
-          StrCat(name, ": \"", token, "\" is not a finite number"));
-    }
-    values.push_back(v);
-    i = j;
-  }
+  auto values = text::ParseNumberList(text);
+  if (!values.ok()) return absl::InvalidArgumentError(StrCat(name, ": ", values.status().message()));
   return values;
 }
 

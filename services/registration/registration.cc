@@ -100,16 +100,18 @@ class Problem {
  public:
   // `tree` is built on target.points; `source_order` visits the source
   // points in a spatially coherent order (a source tree's leaf order) or
-  // is empty for index order.
+  // is empty for index order. `neighbours`: the target's k-NN lists, or
+  // empty (k 0).
   Problem(const PointCloud& source, const PointCloud& target, const IcpOptions& options,
           std::vector<Eigen::Matrix3d> source_cov, std::vector<Eigen::Matrix3d> target_cov,
-          const KdTree& tree, std::vector<uint32_t> source_order)
+          const KdTree& tree, NeighbourTable neighbours, std::vector<uint32_t> source_order)
       : source_(source),
         target_(target),
         options_(options),
         source_cov_(std::move(source_cov)),
         target_cov_(std::move(target_cov)),
         tree_(tree),
+        neighbours_(std::move(neighbours)),
         order_(std::move(source_order)),
         corr_(source.size(), kNone),
         sq_dist_(source.size(), 0) {
@@ -137,6 +139,14 @@ class Problem {
             double bound = max_sq;
             if (corr_[i] != kNone) {
               const double previous = (q - target_.points[corr_[i]]).squaredNorm();
+              if (NearList(q, previous, &corr_[i], &sq_dist_[i])) {
+                if (sq_dist_[i] < max_sq) {
+                  ++*count;
+                } else {
+                  corr_[i] = kNone;
+                }
+                continue;
+              }
               bound = std::min(max_sq, previous * (1 + 1e-9) + 1e-300);
             }
             uint32_t j;
@@ -177,6 +187,7 @@ class Problem {
   // correspondences. Residual e = T p - q (point-to-plane: n . (T p - q)).
   System Linearize(const Eigen::Matrix4d& T, bool error_only, bool robust) const {
     const Eigen::Matrix3d R = T.topLeftCorner<3, 3>();
+    const Eigen::Matrix3d Rt = R.transpose();
     const Eigen::Vector3d t = T.topRightCorner<3, 1>();
     const RegistrationMethod method = options_.method;
     return ParallelReduce<System>(
@@ -188,9 +199,12 @@ class Problem {
             if (j == kNone) continue;
             const Eigen::Vector3d& p = source_.points[i];
             const Eigen::Vector3d e = R * p + t - target_.points[j];
-            Eigen::Matrix<double, 3, 6> J;
-            J.leftCols<3>() = -R * Skew(p);
-            J.rightCols<3>() = R;
+            auto jacobian = [&] {
+              Eigen::Matrix<double, 3, 6> J;
+              J.leftCols<3>() = -R * Skew(p);
+              J.rightCols<3>() = R;
+              return J;
+            };
             if (method == RegistrationMethod::kPointToPlane) {
               const Eigen::Vector3d& n = target_.normals[j];
               const double r = n.dot(e);
@@ -199,23 +213,32 @@ class Problem {
                                       : 1.0;
               sys->error += w * r * r;
               if (error_only) continue;
-              const Eigen::Matrix<double, 1, 6> Jn = n.transpose() * J;
+              const Eigen::Matrix<double, 1, 6> Jn = n.transpose() * jacobian();
               sys->H.noalias() += w * Jn.transpose() * Jn;
               sys->g.noalias() += w * r * Jn.transpose();
             } else if (method == RegistrationMethod::kGicp) {
-              const Eigen::Matrix3d C =
-                  target_cov_[j] + R * source_cov_[i] * R.transpose();
-              const Eigen::Matrix3d W = SymmetricInverse(C);
-              const Eigen::Vector3d We = W * e;
-              const double r2 = e.dot(We);
+              // In the source frame: J = R A with A = [-[p]x, I], so
+              // J^T W J = A^T W' A for W' = R^T W R = (R^T C_t R + C_s)^-1,
+              // whose blocks are W', M = [p]x W' and -[p]x W' [p]x: half
+              // the generic 6x6 product's work.
+              const Eigen::Matrix3d S = Skew(p);
+              const Eigen::Matrix3d Wp =
+                  SymmetricInverse(Rt * target_cov_[j] * R + source_cov_[i]);
+              const Eigen::Vector3d ep = Rt * e;
+              const Eigen::Vector3d We = Wp * ep;
+              const double r2 = ep.dot(We);
               const double w = robust ? KernelWeight(options_.kernel, options_.kernel_width,
                                                      std::sqrt(r2))
                                       : 1.0;
               sys->error += w * r2;
               if (error_only) continue;
-              const Eigen::Matrix<double, 6, 3> JtW = J.transpose() * W;
-              sys->H.noalias() += w * JtW * J;
-              sys->g.noalias() += w * J.transpose() * We;
+              const Eigen::Matrix3d M = w * (S * Wp);
+              sys->H.topLeftCorner<3, 3>().noalias() -= M * S;
+              sys->H.topRightCorner<3, 3>() += M;
+              sys->H.bottomLeftCorner<3, 3>() += M.transpose();
+              sys->H.bottomRightCorner<3, 3>() += w * Wp;
+              sys->g.head<3>().noalias() += M * ep;
+              sys->g.tail<3>() += w * We;
             } else {
               const double r2 = e.squaredNorm();
               const double w = robust ? KernelWeight(options_.kernel, options_.kernel_width,
@@ -223,12 +246,40 @@ class Problem {
                                       : 1.0;
               sys->error += w * r2;
               if (error_only) continue;
+              const Eigen::Matrix<double, 3, 6> J = jacobian();
               sys->H.noalias() += w * J.transpose() * J;
               sys->g.noalias() += w * J.transpose() * e;
             }
           }
         },
         [](System* a, const System& b) { a->Add(b); });
+  }
+
+  // The nearest target point to q from the k-NN list of q's previous match
+  // j (at squared distance `previous`), when the list provably holds it:
+  // if the best listed point is d away and j is d_j away, any point at
+  // most d from q is within d + d_j of j, so inside the list when
+  // d + d_j < r_j, the list's radius. Then writes it and returns true;
+  // false leaves the tree to answer. Iterations after the first move each
+  // point a little, and the 20 listed distances cost a tenth of a search.
+  bool NearList(const Eigen::Vector3d& q, double previous, uint32_t* j, double* sq) const {
+    const size_t k = neighbours_.k;
+    if (k == 0) return false;
+    const double radius_sq = neighbours_.radius_sq[*j];
+    if (!(previous < radius_sq)) return false;
+    const uint32_t* list = &neighbours_.indices[size_t(*j) * k];
+    double best = previous;
+    uint32_t best_j = *j;
+    for (size_t c = 0; c < k; ++c) {
+      const double d = (q - target_.points[list[c]]).squaredNorm();
+      if (d < best) best = d, best_j = list[c];
+    }
+    // (d + d_j)^2 < r^2, with a margin for the rounding of the three.
+    const double reach = best + previous + 2 * std::sqrt(best * previous);
+    if (!(reach * (1 + 1e-9) < radius_sq)) return false;
+    *j = best_j;
+    *sq = best;
+    return true;
   }
 
   double InlierSquaredSum() const {
@@ -246,6 +297,7 @@ class Problem {
   std::vector<Eigen::Matrix3d> source_cov_;
   std::vector<Eigen::Matrix3d> target_cov_;
   const KdTree& tree_;
+  NeighbourTable neighbours_;
   std::vector<uint32_t> order_;
   std::vector<uint32_t> corr_;
   std::vector<double> sq_dist_;
@@ -350,6 +402,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
   const KdTree target_tree(target.points);
   std::vector<Eigen::Matrix3d> source_cov, target_cov;
   std::vector<uint32_t> source_order;
+  NeighbourTable target_neighbours;
   if (options.method == RegistrationMethod::kGicp) {
     if ((!source.has_covariances() || !target.has_covariances()) && options.neighbours < 3) {
       return absl::InvalidArgumentError(
@@ -365,16 +418,19 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
           options.threads);
       source_order = source_tree.leaf_order();
     }
+    // The target's neighbour lists, kept from its covariances, answer
+    // most correspondence searches after the first iteration.
     target_cov = RegularizeCovariances(
         target.has_covariances()
             ? target.covariances
             : NeighbourhoodCovariances(target.points, target_tree, options.neighbours,
-                                       options.threads, options.covariance_knn_eps),
+                                       options.threads, options.covariance_knn_eps,
+                                       &target_neighbours),
         options.threads);
   }
 
   Problem problem(source, *target_used, options, std::move(source_cov), std::move(target_cov),
-                  target_tree, std::move(source_order));
+                  target_tree, std::move(target_neighbours), std::move(source_order));
   const size_t min_corr = 6;
   IcpResult result;
   Eigen::Matrix4d T = T_init_target_source;

@@ -1,5 +1,7 @@
 #include "services/registration/service/registration_service.h"
 
+#include <absl/cleanup/cleanup.h>
+
 #include "common/operations/operations_service.h"
 #include "common/server/grpc_status.h"
 #include "common/status/status_macros.h"
@@ -20,13 +22,14 @@ grpc::Status RegistrationServiceImpl::RegisterPair(grpc::ServerContext* context,
                                                    v1::PairRegistration* response) {
   GTB_GRPC_ASSIGN_OR_RETURN(Authenticated caller, auth_.Caller(context));
   const ReadAccess access{caller.principal.role == Role::kCurator};
-  if (pairs_running_.fetch_add(1) >= kMaxConcurrentPairs) {
-    pairs_running_.fetch_sub(1);
+  // A pair holds this thread for its whole run: a slot, released on every return.
+  const int running = pairs_running_.fetch_add(1);
+  const absl::Cleanup release = [this] { pairs_running_.fetch_sub(1); };
+  if (running >= kMaxConcurrentPairs) {
     return grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED,
                         StrCat(kMaxConcurrentPairs, " pairs are being registered; try again"));
   }
   auto result = registration::RegisterPair(*request, deps_, access);
-  pairs_running_.fetch_sub(1);
   GTB_GRPC_RETURN_IF_ERROR(result.status());
   *response = std::move(*result);
   return grpc::Status::OK;

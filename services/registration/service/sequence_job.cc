@@ -266,16 +266,26 @@ absl::StatusOr<StreamRef> OutputStream(ingestion::IngestionStore& store, const P
   return store.GetStream(dataset, id);
 }
 
-// Commits `batch` unless `gateway` stored it before. True when it had.
-absl::StatusOr<bool> Publish(ingestion::IngestionStore& store, const StreamRef& stream,
+// The acquisition `gateway` stored as number 0 of the scans' dataset's
+// stream `id`, if the stream and it exist.
+absl::StatusOr<std::optional<ingestion::StoredAcquisition>> StoredOutput(
+    ingestion::IngestionStore& store, const Plan& plan, std::string_view id,
+    std::string_view gateway) {
+  auto stream = store.GetStream(plan.scans.stream.dataset_id, id);
+  if (absl::IsNotFound(stream.status())) return std::nullopt;
+  if (!stream.ok()) return stream.status();
+  return store.FindAcquisition(stream->row_id, gateway, 0);
+}
+
+// Commits `batch` (the poses and the map: one transaction, so a crash or a
+// cancel leaves both or neither). True when another worker, whose lease
+// ran out under it, had stored the same first.
+absl::StatusOr<bool> Publish(ingestion::IngestionStore& store, const StreamRef& pose_stream,
                              std::string_view gateway,
                              std::vector<ingestion::IncomingAcquisition> batch) {
-  GTB_ASSIGN_OR_RETURN(auto before, store.FindAcquisition(stream.row_id, gateway, 0));
-  if (before) return true;
   GTB_ASSIGN_OR_RETURN(const ingestion::CommitResult committed, store.CommitBatch(batch));
   if (committed.refusal.ok()) return false;
-  // Another worker (whose lease ran out under it) stored the same first.
-  GTB_ASSIGN_OR_RETURN(auto raced, store.FindAcquisition(stream.row_id, gateway, 0));
+  GTB_ASSIGN_OR_RETURN(auto raced, store.FindAcquisition(pose_stream.row_id, gateway, 0));
   if (raced) return true;
   return committed.refusal;
 }
@@ -299,6 +309,7 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
   const size_t n = plan.rows.size();
   std::vector<PointCloud> scans;
   scans.reserve(n);
+  std::vector<size_t> points;  // per scan, after the voxel grid
   size_t total_points = 0;
   for (size_t k = 0; k < n; ++k) {
     GTB_RETURN_IF_ERROR(progress(0.15 * double(k) / double(n), StrCat("reading scan ", k)));
@@ -315,6 +326,7 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
           StrCat("request.scans: more than ", kMaxSequencePoints,
                  " points to register; set settings.voxel_m or narrow the window"));
     }
+    points.push_back(scan.size());
     scans.push_back(std::move(scan));
   }
 
@@ -323,8 +335,6 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
   options.progress = [&](double done, std::string_view stage) {
     return progress(0.15 + 0.7 * done, stage);
   };
-  std::vector<size_t> points;
-  for (const PointCloud& scan : scans) points.push_back(scan.size());
   auto registered = RegisterSequence(std::move(scans), init, options);
   if (!registered.ok()) {
     if (absl::IsCancelled(registered.status()) || absl::IsAborted(registered.status())) {
@@ -371,30 +381,32 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
     p->set_residual_optimized_deg(AngleDeg(after));
   }
 
-  GTB_RETURN_IF_ERROR(progress(0.87, "storing the poses"));
-  GTB_ASSIGN_OR_RETURN(const StreamRef pose_stream,
-                       OutputStream(deps.ingestion, plan, request.pose_stream(),
-                                    StreamKind::kPose6Dof, 0));
-  std::vector<ingestion::IncomingAcquisition> poses;
-  const int64_t now = NowNs();
-  for (size_t k = 0; k < n; ++k) {
-    v1::Acquisition pose;
-    *pose.mutable_pose()->mutable_pose() = PoseFromTransform(sequence.optimized[k]);
-    GTB_ASSIGN_OR_RETURN(auto in, ingestion::PayloadAcquisition(pose_stream, gateway,
-                                                                static_cast<int64_t>(k),
-                                                                plan.rows[k].device_time_ns, now,
-                                                                pose));
-    poses.push_back(std::move(in));
-  }
-  GTB_ASSIGN_OR_RETURN(bool already, Publish(deps.ingestion, pose_stream, gateway,
-                                             std::move(poses)));
-  result.set_pose_stream(
-      ingestion::StreamName(pose_stream.stream.dataset_id, pose_stream.stream.id));
+  const std::string& dataset = plan.scans.stream.dataset_id;
+  const bool with_map = !request.map_stream().empty();
+  result.set_pose_stream(ingestion::StreamName(dataset, request.pose_stream()));
+  if (with_map) result.set_map_stream(ingestion::StreamName(dataset, request.map_stream()));
 
-  if (!request.map_stream().empty()) {
+  // A re-run of this operation (a worker restarted after storing) finds
+  // its outputs and answers from them, without building the map again.
+  GTB_ASSIGN_OR_RETURN(const auto stored_poses,
+                       StoredOutput(deps.ingestion, plan, request.pose_stream(), gateway));
+  std::optional<ingestion::StoredAcquisition> stored_map;
+  if (with_map) {
+    GTB_ASSIGN_OR_RETURN(stored_map,
+                         StoredOutput(deps.ingestion, plan, request.map_stream(), gateway));
+  }
+  if (stored_poses && (!with_map || stored_map)) {
+    if (with_map) result.set_map_points(static_cast<uint64_t>(stored_map->point_count));
+    result.set_already_published(true);
+    return result;
+  }
+
+  // The map first: a cancel while it is built leaves nothing stored.
+  PointCloud cloud;
+  if (with_map) {
     MapBuilder map(request.map_voxel_m(), kMaxMapPoints);
     for (size_t k = 0; k < n; ++k) {
-      GTB_RETURN_IF_ERROR(progress(0.9 + 0.08 * double(k) / double(n),
+      GTB_RETURN_IF_ERROR(progress(0.87 + 0.1 * double(k) / double(n),
                                    StrCat("moving scan ", k, " into the map")));
       const std::string where = StrCat(scans_name, " acquisition ", plan.rows[k].seq);
       GTB_ASSIGN_OR_RETURN(const PointCloud scan,
@@ -403,25 +415,39 @@ absl::StatusOr<v1::SequenceRegistrationResult> RunSequenceRegistration(
       if (!added.ok()) return absl::FailedPreconditionError(StrCat("request.map_voxel_m: ",
                                                                    added.message()));
     }
-    const PointCloud cloud = map.Build();
-    GTB_RETURN_IF_ERROR(progress(0.98, "storing the map"));
+    cloud = map.Build();
+    result.set_map_points(cloud.size());
+  }
+  // The last point a cancel is heard: from here the outputs are one commit.
+  GTB_RETURN_IF_ERROR(progress(0.98, with_map ? "storing the poses and the map"
+                                              : "storing the poses"));
+  GTB_ASSIGN_OR_RETURN(const StreamRef pose_stream,
+                       OutputStream(deps.ingestion, plan, request.pose_stream(),
+                                    StreamKind::kPose6Dof, 0));
+  std::vector<ingestion::IncomingAcquisition> batch;
+  const int64_t now = NowNs();
+  for (size_t k = 0; k < n; ++k) {
+    v1::Acquisition pose;
+    *pose.mutable_pose()->mutable_pose() = PoseFromTransform(sequence.optimized[k]);
+    GTB_ASSIGN_OR_RETURN(auto in, ingestion::PayloadAcquisition(pose_stream, gateway,
+                                                                static_cast<int64_t>(k),
+                                                                plan.rows[k].device_time_ns, now,
+                                                                pose));
+    batch.push_back(std::move(in));
+  }
+  if (with_map) {
     const int bits = request.map_quantization_bits() == 0 ? kDefaultMapBits
                                                           : request.map_quantization_bits();
     GTB_ASSIGN_OR_RETURN(const StreamRef map_stream,
                          OutputStream(deps.ingestion, plan, request.map_stream(),
                                       StreamKind::kPointCloud, bits));
-    std::vector<ingestion::IncomingAcquisition> batch;
     GTB_ASSIGN_OR_RETURN(auto in, ingestion::CloudAcquisition(map_stream, gateway, 0,
                                                               plan.rows[0].device_time_ns, now,
                                                               cloud));
     batch.push_back(std::move(in));
-    GTB_ASSIGN_OR_RETURN(const bool map_already,
-                         Publish(deps.ingestion, map_stream, gateway, std::move(batch)));
-    already = already && map_already;
-    result.set_map_stream(
-        ingestion::StreamName(map_stream.stream.dataset_id, map_stream.stream.id));
-    result.set_map_points(cloud.size());
   }
+  GTB_ASSIGN_OR_RETURN(const bool already,
+                       Publish(deps.ingestion, pose_stream, gateway, std::move(batch)));
   result.set_already_published(already);
   return result;
 }

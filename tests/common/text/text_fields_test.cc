@@ -138,3 +138,31 @@ TEST(FieldCursorTest, ReadsStampsAsTheGeneralParserDoes) {
 
 }  // namespace
 }  // namespace gtbench::text
+
+namespace gtbench::text {
+namespace {
+
+TEST(ParseNumberListTest, ReadsCommasWhitespaceAndMatrixRows) {
+  auto matrix = ParseNumberList("1 0 0 0.5\n0,1,0,-2\r\n0\t0 1 +3e-1\n0 0 0 1\n");
+  ASSERT_TRUE(matrix.ok()) << matrix.status();
+  ASSERT_EQ(matrix->size(), 16u);
+  EXPECT_EQ((*matrix)[3], 0.5);
+  EXPECT_EQ((*matrix)[7], -2.0);
+  EXPECT_EQ((*matrix)[11], 0.3);
+  EXPECT_EQ(ParseNumberList("2.5,1.0")->size(), 2u);
+  EXPECT_TRUE(ParseNumberList(" , \n")->empty());
+}
+
+TEST(ParseNumberListTest, NamesTheFirstTokenThatIsNotAFiniteNumber) {
+  for (const char* bad : {"1,inf", "nan", "1 2x", "1e999", "--1", "0x10"}) {
+    auto parsed = ParseNumberList(bad);
+    ASSERT_FALSE(parsed.ok()) << bad;
+    EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(parsed.status().message().find("is not a finite number"), std::string_view::npos)
+        << parsed.status();
+  }
+  EXPECT_NE(ParseNumberList("1 2x").status().message().find("\"2x\""), std::string_view::npos);
+}
+
+}  // namespace
+}  // namespace gtbench::text

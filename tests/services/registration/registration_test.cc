@@ -360,6 +360,42 @@ TEST(RegistrationTest, CachedCovariancesGiveTheSameResult) {
   EXPECT_LT((two->T_target_source - inside->T_target_source).cwiseAbs().maxCoeff(), 1e-9);
 }
 
+// After the first iteration most correspondences come from the target's
+// k-NN lists (kept from its covariances), each proved exact by the
+// triangle inequality; with covariances given there are no lists and the
+// tree answers every search. On a real LiDAR pair, from a start 3 deg and
+// 0.5 m off, both paths must take the same steps to the same answer.
+TEST(RegistrationTest, NeighbourListCorrespondencesEqualTheTreeSearch) {
+  GTB_REQUIRE_SHARED_DATA("scans/small_gicp/source.ply");
+  auto load = [](const char* name) {
+    absl::StatusOr<PointCloud> raw =
+        ReadPointCloudFile(::gtbench::testing::SharedDataPath(name));
+    EXPECT_TRUE(raw.ok()) << raw.status();
+    return *VoxelGridDownsample(*raw, 0.25);
+  };
+  const PointCloud source = load("scans/small_gicp/source.ply");
+  const PointCloud target = load("scans/small_gicp/target.ply");
+  IcpOptions options;
+  options.method = RegistrationMethod::kGicp;
+  options.max_corr_dist_m = {1.0};
+  const Eigen::Matrix4d init = MakeTransform({0.2, 0.3, 1}, 3.0 * M_PI / 180, {0.5, -0.2, 0.1});
+  absl::StatusOr<IcpResult> lists = Align(source, target, init, options);
+  ASSERT_TRUE(lists.ok()) << lists.status();
+  PointCloud target_cached = target;
+  NormalOptions normals;
+  normals.k = options.neighbours;
+  ASSERT_TRUE(EstimateCovariances(&target_cached, normals).ok());
+  absl::StatusOr<IcpResult> tree = Align(source, target_cached, init, options);
+  ASSERT_TRUE(tree.ok()) << tree.status();
+  EXPECT_TRUE(lists->converged);
+  EXPECT_GT(lists->iterations, 2);
+  EXPECT_EQ(lists->iterations, tree->iterations);
+  EXPECT_EQ(lists->inliers, tree->inliers);
+  EXPECT_EQ(lists->fitness, tree->fitness);
+  EXPECT_LT((lists->T_target_source - tree->T_target_source).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_NEAR(lists->final_error, tree->final_error, 1e-9 * tree->final_error);
+}
+
 TEST(RegistrationTest, CoarseToFineDistancesHalveDownToTheFinest) {
   EXPECT_EQ(CoarseToFineDistances(0.5), (std::vector<double>{8.0, 4.0, 2.0, 1.0, 0.5}));
   EXPECT_EQ(CoarseToFineDistances(2.0, 1), (std::vector<double>{2.0}));

@@ -5,6 +5,9 @@
 // outputs are one pose per scan and one map; a re-run of the same
 // operation writes nothing; another operation may not overwrite them; a
 // cancelled run and a refused one write nothing.
+#include <string>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "common/status/status_macros.h"
@@ -163,10 +166,19 @@ TEST_P(SequenceJobTest, RecoversTheScannerPosesAndStoresThemOnce) {
   ASSERT_TRUE(map.ok()) << map.status();
   EXPECT_EQ(map->size(), result->map_points());
 
-  // The same operation again (a restart after storing): nothing new.
-  auto again = Run(Request(), 7);
+  // The same operation again (a restart after storing): nothing new, and
+  // the stored outputs answer without the map being built again.
+  RegistrationJobDeps deps{*store_, 2};
+  std::vector<std::string> stages;
+  auto again = RunSequenceRegistration(Request(), 7, deps, [&](double, std::string_view stage) {
+    stages.emplace_back(stage);
+    return absl::OkStatus();
+  });
   ASSERT_TRUE(again.ok()) << again.status();
   EXPECT_TRUE(again->already_published());
+  EXPECT_EQ(again->map_points(), result->map_points());
+  EXPECT_EQ(again->map_stream(), "datasets/lab/streams/map");
+  for (const std::string& stage : stages) EXPECT_EQ(stage.find("into the map"), std::string::npos);
   EXPECT_EQ(Count("registered"), kScans);
   EXPECT_EQ(Count("map"), 1);
   // Another operation may not write over them.
@@ -182,6 +194,16 @@ TEST_P(SequenceJobTest, ACancelledOrRefusedRunWritesNothing) {
     return ++calls > 3 ? absl::CancelledError("cancelled") : absl::OkStatus();
   });
   EXPECT_EQ(cancelled.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(Count("registered"), -1);
+  EXPECT_EQ(Count("map"), -1);
+  // Cancelled while the map is built (after the poses are known, the last
+  // stage before storing): neither the poses nor the map are stored.
+  auto late = RunSequenceRegistration(Request(), 11, deps, [&](double, std::string_view stage) {
+    return stage.find("into the map") != std::string_view::npos
+               ? absl::CancelledError("cancelled")
+               : absl::OkStatus();
+  });
+  EXPECT_EQ(late.status().code(), absl::StatusCode::kCancelled);
   EXPECT_EQ(Count("registered"), -1);
   EXPECT_EQ(Count("map"), -1);
 
