@@ -1,4 +1,16 @@
 cmake_minimum_required(VERSION 3.25)
+# Line tables only (-g1): backtraces and perf keep file:line, the code is the
+# same -O2, and a translation unit compiles a quarter faster than with full
+# -g (an integration test: 25.1 -> 19.4 s; -g0 19.3 s), which is most of a
+# cold build on the 2-core CI machine. Variables and types need -g: set
+# CMAKE_CXX_FLAGS_RELWITHDEBINFO for a debugging session. Seeded in the cache
+# before project(), which then keeps it; an existing build keeps its own.
+foreach(lang C CXX)
+  if(NOT DEFINED CMAKE_${lang}_FLAGS_RELWITHDEBINFO)
+    set(CMAKE_${lang}_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING
+        "Flags used by the ${lang} compiler during RelWithDebInfo builds")
+  endif()
+endforeach()
 # C is declared too: Debian's PCL/VTK config fails with CXX alone.
 project(gtbench VERSION 0.2.0 LANGUAGES C CXX)
 

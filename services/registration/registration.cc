@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -399,7 +400,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
   // One target tree serves its covariances and every correspondence
   // search; the source tree (GICP) serves its covariances and gives the
   // order in which the loop visits the source points.
-  const KdTree target_tree(target.points);
+  std::optional<KdTree> target_tree;
   std::vector<Eigen::Matrix3d> source_cov, target_cov;
   std::vector<uint32_t> source_order;
   NeighbourTable target_neighbours;
@@ -408,29 +409,41 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
       return absl::InvalidArgumentError(
           StrCat("GICP covariances need neighbours >= 3, got ", options.neighbours));
     }
-    if (source.has_covariances()) {
-      source_cov = RegularizeCovariances(source.covariances, options.threads);
-    } else {
+    // The two clouds' trees and covariances are independent: with two or
+    // more threads each side takes half, which also parallelises clouds
+    // too small to split (the bunny's 400 points).
+    const int side_threads = std::max(1, options.threads / 2);
+    auto source_side = [&] {
+      if (source.has_covariances()) {
+        source_cov = RegularizeCovariances(source.covariances, side_threads);
+        return;
+      }
       const KdTree source_tree(source.points);
       source_cov = RegularizeCovariances(
-          NeighbourhoodCovariances(source.points, source_tree, options.neighbours,
-                                   options.threads, options.covariance_knn_eps),
-          options.threads);
+          NeighbourhoodCovariances(source.points, source_tree, options.neighbours, side_threads,
+                                   options.covariance_knn_eps),
+          side_threads);
       source_order = source_tree.leaf_order();
-    }
+    };
     // The target's neighbour lists, kept from its covariances, answer
     // most correspondence searches after the first iteration.
-    target_cov = RegularizeCovariances(
-        target.has_covariances()
-            ? target.covariances
-            : NeighbourhoodCovariances(target.points, target_tree, options.neighbours,
-                                       options.threads, options.covariance_knn_eps,
-                                       &target_neighbours),
-        options.threads);
+    auto target_side = [&] {
+      target_tree.emplace(target.points);
+      target_cov = RegularizeCovariances(
+          target.has_covariances()
+              ? target.covariances
+              : NeighbourhoodCovariances(target.points, *target_tree, options.neighbours,
+                                         side_threads, options.covariance_knn_eps,
+                                         &target_neighbours),
+          side_threads);
+    };
+    ParallelInvoke(options.threads, source_side, target_side);
+  } else {
+    target_tree.emplace(target.points);
   }
 
   Problem problem(source, *target_used, options, std::move(source_cov), std::move(target_cov),
-                  target_tree, std::move(target_neighbours), std::move(source_order));
+                  *target_tree, std::move(target_neighbours), std::move(source_order));
   const size_t min_corr = 6;
   IcpResult result;
   Eigen::Matrix4d T = T_init_target_source;
