@@ -6,7 +6,7 @@ find_package(TBB REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features registration filters surface)
 
 gtb_library(gtb_registration_core
-  SOURCES filters.cc kdtree.cc pose_graph.cc registration.cc
+  SOURCES filters.cc kdtree.cc neighbour_table.cc pose_graph.cc registration.cc
           sequence_registration.cc statistical_filters.cc
   DEPS gtb_pointcloud gtb_stats gtb_base Eigen3::Eigen TBB::tbb)
 # The hot loops (k-NN, the Gauss-Newton sums) unroll and vectorise further

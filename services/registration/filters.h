@@ -10,6 +10,7 @@
 
 #include "common/pointcloud/point_cloud.h"
 #include "services/registration/kdtree.h"
+#include "services/registration/neighbour_table.h"
 
 namespace gtbench::registration {
 
@@ -46,17 +47,6 @@ absl::Status EstimateNormalsAndCovariances(PointCloud* cloud, const NormalOption
 
 // Only the covariances (GICP needs no normals): one k-NN query per point.
 absl::Status EstimateCovariances(PointCloud* cloud, const NormalOptions& options);
-
-// The k nearest of each point, itself included, kept from a covariance
-// pass: `indices` holds k per point (k = min(requested, points)), and
-// `radius_sq` the farthest one's squared distance. Every point nearer than
-// that radius is in the list, which lets a nearest-neighbour search near a
-// listed point be answered, and proved exact, from the list alone.
-struct NeighbourTable {
-  size_t k = 0;
-  std::vector<uint32_t> indices;
-  std::vector<double> radius_sq;
-};
 
 // The covariances EstimateCovariances computes, through a `tree` built on
 // `points` (so a caller that needs the tree anyway builds it once); k >= 1,

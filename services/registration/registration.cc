@@ -18,6 +18,7 @@
 #include "common/strings/str_cat.h"
 #include "services/registration/filters.h"
 #include "services/registration/kdtree.h"
+#include "services/registration/neighbour_table.h"
 #include "services/registration/parallel.h"
 
 namespace gtbench::registration {
@@ -140,7 +141,10 @@ class Problem {
             double bound = max_sq;
             if (corr_[i] != kNone) {
               const double previous = (q - target_.points[corr_[i]]).squaredNorm();
-              if (NearList(q, previous, &corr_[i], &sq_dist_[i])) {
+              // Iterations after the first move each point a little: its
+              // match's list (20 distances) mostly answers, and proves it.
+              if (NearestFromList(neighbours_, target_.points, q, previous, &corr_[i],
+                                  &sq_dist_[i])) {
                 if (sq_dist_[i] < max_sq) {
                   ++*count;
                 } else {
@@ -254,33 +258,6 @@ class Problem {
           }
         },
         [](System* a, const System& b) { a->Add(b); });
-  }
-
-  // The nearest target point to q from the k-NN list of q's previous match
-  // j (at squared distance `previous`), when the list provably holds it:
-  // if the best listed point is d away and j is d_j away, any point at
-  // most d from q is within d + d_j of j, so inside the list when
-  // d + d_j < r_j, the list's radius. Then writes it and returns true;
-  // false leaves the tree to answer. Iterations after the first move each
-  // point a little, and the 20 listed distances cost a tenth of a search.
-  bool NearList(const Eigen::Vector3d& q, double previous, uint32_t* j, double* sq) const {
-    const size_t k = neighbours_.k;
-    if (k == 0) return false;
-    const double radius_sq = neighbours_.radius_sq[*j];
-    if (!(previous < radius_sq)) return false;
-    const uint32_t* list = &neighbours_.indices[size_t(*j) * k];
-    double best = previous;
-    uint32_t best_j = *j;
-    for (size_t c = 0; c < k; ++c) {
-      const double d = (q - target_.points[list[c]]).squaredNorm();
-      if (d < best) best = d, best_j = list[c];
-    }
-    // (d + d_j)^2 < r^2, with a margin for the rounding of the three.
-    const double reach = best + previous + 2 * std::sqrt(best * previous);
-    if (!(reach * (1 + 1e-9) < radius_sq)) return false;
-    *j = best_j;
-    *sq = best;
-    return true;
   }
 
   double InlierSquaredSum() const {

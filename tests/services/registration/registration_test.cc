@@ -16,6 +16,7 @@
 #include "common/pointcloud/formats.h"
 #include "services/registration/filters.h"
 #include "services/registration/kdtree.h"
+#include "services/registration/neighbour_table.h"
 #include "tests/services/registration/synthetic_scene.h"
 #include "tests/support/test_data.h"
 
@@ -358,6 +359,49 @@ TEST(RegistrationTest, CachedCovariancesGiveTheSameResult) {
   absl::StatusOr<IcpResult> two = Align(source, target, Eigen::Matrix4d::Identity(), options);
   ASSERT_TRUE(two.ok());
   EXPECT_LT((two->T_target_source - inside->T_target_source).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+// The list's answer, whenever it claims one, is the true nearest point
+// (brute force over the whole cloud), for queries up to 0.5 m off a real
+// scan's points with the previous match anywhere in its neighbourhood;
+// and it claims one often enough to matter.
+TEST(NeighbourTableTest, ListAnswersAreTheBruteForceNearest) {
+  GTB_REQUIRE_SHARED_DATA("scans/small_gicp/source.ply");
+  absl::StatusOr<PointCloud> raw =
+      ReadPointCloudFile(::gtbench::testing::SharedDataPath("scans/small_gicp/source.ply"));
+  ASSERT_TRUE(raw.ok()) << raw.status();
+  const PointCloud cloud = *VoxelGridDownsample(*raw, 0.25);
+  const KdTree tree(cloud.points);
+  NeighbourTable table;
+  NeighbourhoodCovariances(cloud.points, tree, 20, 1, 0.0, &table);
+  ASSERT_EQ(table.k, 20u);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<size_t> pick(0, cloud.size() - 1);
+  std::uniform_int_distribution<size_t> slot(0, table.k - 1);
+  std::normal_distribution<double> noise(0, 0.2);
+  int answered = 0;
+  const int queries = 4000;
+  for (int n = 0; n < queries; ++n) {
+    const size_t near = pick(rng);
+    const Eigen::Vector3d q = cloud.points[near] + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    uint32_t j = table.indices[near * table.k + slot(rng)];  // a previous match nearby
+    double best = std::numeric_limits<double>::infinity();
+    for (const Eigen::Vector3d& p : cloud.points) best = std::min(best, (q - p).squaredNorm());
+    double sq = -1;
+    if (!NearestFromList(table, cloud.points, q, (q - cloud.points[j]).squaredNorm(), &j, &sq)) {
+      continue;
+    }
+    ++answered;
+    ASSERT_EQ(sq, best) << n;
+    ASSERT_EQ((q - cloud.points[j]).squaredNorm(), best) << n;
+  }
+  std::printf("answered from the list: %d of %d\n", answered, queries);
+  EXPECT_GT(answered, queries / 4);
+  // No list, or one that proves nothing: the caller searches.
+  table.radius_sq.assign(cloud.size(), -1);
+  uint32_t j = 0;
+  double sq;
+  EXPECT_FALSE(NearestFromList(table, cloud.points, cloud.points[0], 0.0, &j, &sq));
 }
 
 // After the first iteration most correspondences come from the target's
