@@ -43,6 +43,9 @@ absl::StatusOr<SequenceResult> RegisterSequence(std::vector<PointCloud> scans,
   normal_options.k = options.icp.neighbours;
   normal_options.threads = options.icp.threads;
   normal_options.knn_eps = options.icp.covariance_knn_eps;
+  // Only covariances are kept per scan, not the k-NN lists Align keeps
+  // for one pair's target (NeighbourTable): 84 bytes a point, 1.7 GB at
+  // the service's 2e7-point budget. Pairs here search the tree instead.
   for (size_t k = 0; k < n; ++k) {
     absl::Status estimated = absl::OkStatus();
     if (options.icp.method == RegistrationMethod::kPointToPlane && !scans[k].has_normals()) {

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -34,6 +35,17 @@ struct Case {
 };
 
 class MethodTest : public ::testing::TestWithParam<Case> {};
+
+// The squared distance from `query` to each point, in point order and
+// sorted: the brute-force answer the KD-tree tests compare against.
+std::pair<std::vector<double>, std::vector<double>> BruteForceSquaredDistances(
+    const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& query) {
+  std::vector<double> all;
+  for (const Eigen::Vector3d& p : points) all.push_back((p - query).squaredNorm());
+  std::vector<double> sorted = all;
+  std::sort(sorted.begin(), sorted.end());
+  return {all, sorted};
+}
 
 // Source = T^-1 applied to the target's own points, so the exact answer is T.
 TEST_P(MethodTest, RecoversExactTransformOfTheSameSamples) {
@@ -212,10 +224,7 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
     for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(order[i], i);  // a permutation
     for (int q = 0; q < 200; ++q) {
       const Eigen::Vector3d query(u(rng), u(rng), 0.5 * u(rng));
-      std::vector<double> all;
-      for (const Eigen::Vector3d& p : points) all.push_back((p - query).squaredNorm());
-      std::vector<double> sorted = all;
-      std::sort(sorted.begin(), sorted.end());
+      const auto [all, sorted] = BruteForceSquaredDistances(points, query);
       uint32_t idx[20];
       double sq[20];
       ASSERT_EQ(tree.Knn(query, 20, idx, sq), 20u);
@@ -250,10 +259,7 @@ TEST(KdTreeTest, ApproxKnnIsExactAtZeroAndWithinOnePlusEps) {
   size_t differ = 0;
   for (int q = 0; q < 300; ++q) {
     const Eigen::Vector3d query(u(rng), u(rng), 0.5 * u(rng));
-    std::vector<double> all;
-    for (const Eigen::Vector3d& p : points) all.push_back((p - query).squaredNorm());
-    std::vector<double> sorted = all;
-    std::sort(sorted.begin(), sorted.end());
+    const auto [all, sorted] = BruteForceSquaredDistances(points, query);
     uint32_t exact_idx[20], idx[20];
     double exact_sq[20], sq[20];
     ASSERT_EQ(tree.KnnWithin(query, 20, inf, exact_idx, exact_sq), 20u);
