@@ -162,6 +162,13 @@ TEST(ParseNumberListTest, NamesTheFirstTokenThatIsNotAFiniteNumber) {
         << parsed.status();
   }
   EXPECT_NE(ParseNumberList("1 2x").status().message().find("\"2x\""), std::string_view::npos);
+  // A control character is no separator; a 1 MiB token is named in a few
+  // dozen bytes, not echoed whole.
+  EXPECT_FALSE(ParseNumberList("1\x01 2").ok());
+  const std::string huge(1 << 20, '7');
+  auto long_token = ParseNumberList("1, " + huge + "x");
+  ASSERT_FALSE(long_token.ok());
+  EXPECT_LT(long_token.status().message().size(), 200u) << long_token.status().message().size();
 }
 
 }  // namespace
