@@ -66,21 +66,24 @@ class KnnResult {
 KdTree::KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size) {
   const size_t n = points.size();
   if (n == 0) return;
-  order_.resize(n);
-  std::iota(order_.begin(), order_.end(), uint32_t{0});
+  // The build partitions copies of the points, not indices into them: the
+  // median selections then read memory in order.
+  std::vector<Slot> slots(n);
+  for (size_t i = 0; i < n; ++i) slots[i] = Slot{points[i], uint32_t(i)};
   nodes_.reserve(2 * (n / std::max<size_t>(1, leaf_size)) + 2);
   lo_ = hi_ = points[0];
   for (const Eigen::Vector3d& p : points) lo_ = lo_.cwiseMin(p), hi_ = hi_.cwiseMax(p);
-  Build(0, uint32_t(n), points, std::clamp<size_t>(leaf_size, 1, kMaxLeaf));
+  Build(slots.data(), 0, uint32_t(n), lo_, hi_, std::clamp<size_t>(leaf_size, 1, kMaxLeaf));
+  order_.resize(n);
   x_.resize(n), y_.resize(n), z_.resize(n);
   for (size_t s = 0; s < n; ++s) {
-    const Eigen::Vector3d& p = points[order_[s]];
-    x_[s] = p.x(), y_[s] = p.y(), z_[s] = p.z();
+    x_[s] = slots[s].p.x(), y_[s] = slots[s].p.y(), z_[s] = slots[s].p.z();
+    order_[s] = slots[s].index;
   }
 }
 
-uint32_t KdTree::Build(uint32_t begin, uint32_t end, const std::vector<Eigen::Vector3d>& points,
-                       size_t leaf_size) {
+uint32_t KdTree::Build(Slot* slots, uint32_t begin, uint32_t end, const Eigen::Vector3d& lo,
+                       const Eigen::Vector3d& hi, size_t leaf_size) {
   const uint32_t id = uint32_t(nodes_.size());
   nodes_.emplace_back();
   if (end - begin <= leaf_size) {
@@ -88,25 +91,26 @@ uint32_t KdTree::Build(uint32_t begin, uint32_t end, const std::vector<Eigen::Ve
     nodes_[id].high = end;
     return id;
   }
-  Eigen::Vector3d lo = points[order_[begin]], hi = lo;
-  for (uint32_t s = begin; s < end; ++s) {
-    lo = lo.cwiseMin(points[order_[s]]);
-    hi = hi.cwiseMax(points[order_[s]]);
-  }
+  // The widest side of this range's box; `lo`/`hi` are its bounds.
   int dim;
   (hi - lo).maxCoeff(&dim);
   const uint32_t mid = begin + (end - begin) / 2;
-  auto less = [&](uint32_t a, uint32_t b) { return points[a][dim] < points[b][dim]; };
-  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end, less);
-  double low_max = points[order_[begin]][dim];
-  for (uint32_t s = begin; s < mid; ++s) low_max = std::max(low_max, points[order_[s]][dim]);
-  const double high_min = points[order_[mid]][dim];
-  const uint32_t low = Build(begin, mid, points, leaf_size);
-  const uint32_t high = Build(mid, end, points, leaf_size);
+  std::nth_element(slots + begin, slots + mid, slots + end,
+                   [dim](const Slot& a, const Slot& b) { return a.p[dim] < b.p[dim]; });
+  Eigen::Vector3d low_lo = slots[begin].p, low_hi = low_lo;
+  for (uint32_t s = begin; s < mid; ++s) {
+    low_lo = low_lo.cwiseMin(slots[s].p), low_hi = low_hi.cwiseMax(slots[s].p);
+  }
+  Eigen::Vector3d high_lo = slots[mid].p, high_hi = high_lo;
+  for (uint32_t s = mid; s < end; ++s) {
+    high_lo = high_lo.cwiseMin(slots[s].p), high_hi = high_hi.cwiseMax(slots[s].p);
+  }
+  const uint32_t low = Build(slots, begin, mid, low_lo, low_hi, leaf_size);
+  const uint32_t high = Build(slots, mid, end, high_lo, high_hi, leaf_size);
   Node& node = nodes_[id];
   node.dim = dim;
-  node.low_max = low_max;
-  node.high_min = high_min;
+  node.low_max = low_hi[dim];
+  node.high_min = high_lo[dim];
   node.low = low;
   node.high = high;
   return id;

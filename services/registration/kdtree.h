@@ -62,10 +62,14 @@ class KdTree {
     uint32_t low = 0, high = 0;
     int dim = -1;
   };
+  struct Slot {
+    Eigen::Vector3d p;
+    uint32_t index;
+  };
   template <typename Result>
   void Search(uint32_t node, const double* q, double* offset, double min_sq, Result* r) const;
-  uint32_t Build(uint32_t begin, uint32_t end, const std::vector<Eigen::Vector3d>& points,
-                 size_t leaf_size);
+  uint32_t Build(Slot* slots, uint32_t begin, uint32_t end, const Eigen::Vector3d& lo,
+                 const Eigen::Vector3d& hi, size_t leaf_size);
   template <typename Result>
   void Run(const Eigen::Vector3d& query, Result* r) const;
   std::vector<Node> nodes_;

@@ -48,28 +48,37 @@ Eigen::Matrix4d ExpRight(const Eigen::Matrix4d& T, const Vector6d& delta) {
 }
 
 // GICP's "plane" regularisation (Segal et al.; fast_gicp, small_gicp):
-// eigenvalues (1, 1, 1e-3) on the neighbourhood's eigenvectors, so each
-// point is a small disc whatever the sampling density.
-std::vector<Eigen::Matrix3d> RegularizeCovariances(const std::vector<Eigen::Matrix3d>& in,
-                                                   int threads) {
-  std::vector<Eigen::Matrix3d> out(in.size());
-  const Eigen::Vector3d values(1e-3, 1.0, 1.0);
-  ParallelForRanges(threads, in.size(), [&](size_t begin, size_t end) {
+// eigenvalues (1, 1, eps) on the neighbourhood's eigenvectors, so each
+// point is a small disc whatever the sampling density. With orthonormal
+// eigenvectors that covariance is I - (1 - eps) n n^T for the normal n (the
+// smallest eigenvalue's vector), so only n is kept: the loop rotates one
+// vector per point instead of a 3x3 matrix.
+constexpr double kPlaneEps = 1e-3;
+std::vector<Eigen::Vector3d> PlaneNormals(const std::vector<Eigen::Matrix3d>& covariances,
+                                          int threads) {
+  std::vector<Eigen::Vector3d> out(covariances.size());
+  ParallelForRanges(threads, covariances.size(), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
       Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(in[i]);
-      out[i] = eig.eigenvectors() * values.asDiagonal() * eig.eigenvectors().transpose();
+      eig.computeDirect(covariances[i]);
+      out[i] = eig.eigenvectors().col(0);
     }
   });
   return out;
 }
 
-// The inverse of a symmetric 3x3 by its six distinct cofactors. GICP's
-// fused covariance C_t + R C_s R^T is a sum of two regularised
-// covariances (eigenvalues >= 1e-3 each), so it is well conditioned and
-// needs no pivoting.
-Eigen::Matrix3d SymmetricInverse(const Eigen::Matrix3d& C) {
-  const double a = C(0, 0), b = C(0, 1), c = C(0, 2), d = C(1, 1), e = C(1, 2), f = C(2, 2);
+// (R^T C_t R + C_s)^-1 for the plane covariances of normals m = R^T n_t
+// and s = n_s: 2I - (1 - eps)(m m^T + s s^T), inverted by its six
+// distinct cofactors. A sum of two regularised covariances (eigenvalues >=
+// eps each), so well conditioned: no pivoting needed.
+Eigen::Matrix3d FusedPlaneInverse(const Eigen::Vector3d& m, const Eigen::Vector3d& s) {
+  const double k = 1 - kPlaneEps;
+  const double a = 2 - k * (m.x() * m.x() + s.x() * s.x());
+  const double b = -k * (m.x() * m.y() + s.x() * s.y());
+  const double c = -k * (m.x() * m.z() + s.x() * s.z());
+  const double d = 2 - k * (m.y() * m.y() + s.y() * s.y());
+  const double e = -k * (m.y() * m.z() + s.y() * s.z());
+  const double f = 2 - k * (m.z() * m.z() + s.z() * s.z());
   const double m00 = d * f - e * e, m01 = c * e - b * f, m02 = b * e - c * d;
   const double m11 = a * f - c * c, m12 = b * c - a * e, m22 = a * d - b * b;
   const double inv_det = 1.0 / (a * m00 + b * m01 + c * m02);
@@ -105,13 +114,13 @@ class Problem {
   // is empty for index order. `neighbours`: the target's k-NN lists, or
   // empty (k 0).
   Problem(const PointCloud& source, const PointCloud& target, const IcpOptions& options,
-          std::vector<Eigen::Matrix3d> source_cov, std::vector<Eigen::Matrix3d> target_cov,
+          std::vector<Eigen::Vector3d> source_normals, std::vector<Eigen::Vector3d> target_normals,
           const KdTree& tree, NeighbourTable neighbours, std::vector<uint32_t> source_order)
       : source_(source),
         target_(target),
         options_(options),
-        source_cov_(std::move(source_cov)),
-        target_cov_(std::move(target_cov)),
+        source_normals_(std::move(source_normals)),
+        target_normals_(std::move(target_normals)),
         tree_(tree),
         neighbours_(std::move(neighbours)),
         order_(std::move(source_order)),
@@ -228,7 +237,7 @@ class Problem {
               // the generic 6x6 product's work.
               const Eigen::Matrix3d S = Skew(p);
               const Eigen::Matrix3d Wp =
-                  SymmetricInverse(Rt * target_cov_[j] * R + source_cov_[i]);
+                  FusedPlaneInverse(Rt * target_normals_[j], source_normals_[i]);
               const Eigen::Vector3d ep = Rt * e;
               const Eigen::Vector3d We = Wp * ep;
               const double r2 = ep.dot(We);
@@ -272,8 +281,9 @@ class Problem {
   const PointCloud& source_;
   const PointCloud& target_;
   const IcpOptions& options_;
-  std::vector<Eigen::Matrix3d> source_cov_;
-  std::vector<Eigen::Matrix3d> target_cov_;
+  // GICP: the plane normals of the regularised covariances.
+  std::vector<Eigen::Vector3d> source_normals_;
+  std::vector<Eigen::Vector3d> target_normals_;
   const KdTree& tree_;
   NeighbourTable neighbours_;
   std::vector<uint32_t> order_;
@@ -378,7 +388,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
   // search; the source tree (GICP) serves its covariances and gives the
   // order in which the loop visits the source points.
   std::optional<KdTree> target_tree;
-  std::vector<Eigen::Matrix3d> source_cov, target_cov;
+  std::vector<Eigen::Vector3d> source_normals, target_normals;
   std::vector<uint32_t> source_order;
   NeighbourTable target_neighbours;
   if (options.method == RegistrationMethod::kGicp) {
@@ -392,11 +402,11 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
     const int side_threads = std::max(1, options.threads / 2);
     auto source_side = [&] {
       if (source.has_covariances()) {
-        source_cov = RegularizeCovariances(source.covariances, side_threads);
+        source_normals = PlaneNormals(source.covariances, side_threads);
         return;
       }
       const KdTree source_tree(source.points);
-      source_cov = RegularizeCovariances(
+      source_normals = PlaneNormals(
           NeighbourhoodCovariances(source.points, source_tree, options.neighbours, side_threads,
                                    options.covariance_knn_eps),
           side_threads);
@@ -406,7 +416,7 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
     // most correspondence searches after the first iteration.
     auto target_side = [&] {
       target_tree.emplace(target.points);
-      target_cov = RegularizeCovariances(
+      target_normals = PlaneNormals(
           target.has_covariances()
               ? target.covariances
               : NeighbourhoodCovariances(target.points, *target_tree, options.neighbours,
@@ -419,7 +429,8 @@ absl::StatusOr<IcpResult> Align(const PointCloud& source, const PointCloud& targ
     target_tree.emplace(target.points);
   }
 
-  Problem problem(source, *target_used, options, std::move(source_cov), std::move(target_cov),
+  Problem problem(source, *target_used, options, std::move(source_normals),
+                  std::move(target_normals),
                   *target_tree, std::move(target_neighbours), std::move(source_order));
   const size_t min_corr = 6;
   IcpResult result;
