@@ -82,8 +82,16 @@ function(gtb_test name)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   # NO_PRETTY_VALUES: our parameterised suites name their instances; without
   # it CTest appends gtest's "# GetParam() = 4-byte object <00-00 ...>".
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 120 NO_PRETTY_VALUES ${GTB_TEST_PROPERTIES})
 endfunction()
+
+# Under ASan, LeakSanitizer skips the leaks listed in tests/lsan.supp (inside
+# Debian's PCL, not ours); the servers the integration tests start inherit it.
+set(GTB_TEST_PROPERTIES "")
+if(GTBENCH_SANITIZE MATCHES "address")
+  set(GTB_TEST_PROPERTIES PROPERTIES ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+endif()
 
 if(GTBENCH_BUILD_TESTS)
   enable_testing()

@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libsqlite3-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev
-  libpcl-dev libdraco-dev libnanoflann-dev libtbb-dev libyaml-cpp-dev
+  libpcl-dev libdraco-dev libtbb-dev libyaml-cpp-dev
   libpq-dev libpqxx-dev postgresql-15
 )
 missing=()

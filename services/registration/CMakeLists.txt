@@ -1,4 +1,4 @@
-# Registration: our fast core (Eigen + nanoflann + TBB, no PCL), global
+# Registration: our fast core (Eigen + our own KD-tree + TBB, no PCL), global
 # registration on PCL's FPFH + RANSAC (one .cc), and the `register pair`
 # command the CLI wires. PCL headers cost ~1 GB and 10-16 s per translation
 # unit, so they stay in global_registration.cc and one reference test.
