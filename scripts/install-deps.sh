@@ -7,7 +7,7 @@ packages=(
   libgrpc++-dev libgrpc-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler libabsl-dev
   libeigen3-dev libsqlite3-dev libssl-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  nlohmann-json3-dev libcli11-dev libspdlog-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfast-float-dev
   libpcl-dev libdraco-dev libtbb-dev libyaml-cpp-dev
   libpq-dev libpqxx-dev postgresql-15
 )
