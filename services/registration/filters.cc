@@ -223,8 +223,8 @@ std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::V
                          if (!fill) return;
                          std::copy(idx, idx + found, &table->indices[i * want]);
                          // A short list (never, with the bound ForEachNeighbourhood
-                         // sets) proves nothing: radius 0.
-                         table->radius_sq[i] = found == want ? sq[found - 1] : 0;
+                         // sets) proves nothing: radius 0. The list is in no order.
+                         table->radius_sq[i] = found == want ? *std::max_element(sq, sq + found) : 0;
                        });
   return out;
 }

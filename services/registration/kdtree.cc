@@ -29,16 +29,15 @@ class NearestResult {
   bool found_ = false;
 };
 
+// The k nearest, sorted (Knn): insertion from the back, since k is small
+// and most candidates beat only the last few.
 class KnnResult {
  public:
-  // `prune_scale` = 1 / (1 + eps)^2 shrinks the bound branches are
-  // compared against (not the one candidates are): 1 is the exact search.
-  KnnResult(size_t k, double max_sq, uint32_t* indices, double* sq, double prune_scale = 1.0)
-      : k_(k), bound_(max_sq), prune_scale_(prune_scale), indices_(indices), sq_(sq) {}
-  double worst() const { return count_ < k_ ? bound_ : sq_[k_ - 1]; }
-  double prune_worst() const { return worst() * prune_scale_; }
-  // Insertion from the back: k is small (20), and most candidates beat
-  // only the last few.
+  KnnResult(size_t k, uint32_t* indices, double* sq) : k_(k), indices_(indices), sq_(sq) {}
+  double worst() const {
+    return count_ < k_ ? std::numeric_limits<double>::infinity() : sq_[k_ - 1];
+  }
+  double prune_worst() const { return worst(); }
   void Add(double sq, uint32_t index) {
     size_t j = count_ < k_ ? count_++ : k_ - 1;
     while (j > 0 && sq_[j - 1] > sq) {
@@ -53,9 +52,53 @@ class KnnResult {
 
  private:
   size_t k_;
-  double bound_;
+  size_t count_ = 0;
+  uint32_t* indices_;
+  double* sq_;
+};
+
+// The k nearest as a set: appended until full, then each newcomer takes
+// the farthest's slot and the farthest is found again, by a scan without
+// branches. A sorted insertion's shifts and mispredicted loop exit, once
+// per candidate, were a fifth of the covariance pass.
+class KnnSetResult {
+ public:
+  KnnSetResult(size_t k, double max_sq, uint32_t* indices, double* sq, double prune_scale = 1.0)
+      : k_(k), worst_(max_sq), prune_scale_(prune_scale), indices_(indices), sq_(sq) {}
+  double worst() const { return worst_; }
+  double prune_worst() const { return worst_ * prune_scale_; }
+  void Add(double sq, uint32_t index) {
+    if (count_ < k_) {
+      sq_[count_] = sq;
+      indices_[count_] = index;
+      if (++count_ == k_) FindWorst();
+      return;
+    }
+    sq_[worst_at_] = sq;
+    indices_[worst_at_] = index;
+    FindWorst();
+  }
+  size_t count() const { return count_; }
+
+ private:
+  void FindWorst() {
+    // Four running maxima, so the compares do not wait on each other.
+    double m[4] = {sq_[0], sq_[0], sq_[0], sq_[0]};
+    size_t j = 0;
+    for (; j + 4 <= k_; j += 4) {
+      for (size_t l = 0; l < 4; ++l) m[l] = std::max(m[l], sq_[j + l]);
+    }
+    for (; j < k_; ++j) m[0] = std::max(m[0], sq_[j]);
+    worst_ = std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
+    size_t at = 0;
+    for (size_t i = k_; i-- > 0;) at = sq_[i] == worst_ ? i : at;
+    worst_at_ = at;
+  }
+  size_t k_;
+  double worst_;  // the bound until full, then the farthest member
   double prune_scale_;
   size_t count_ = 0;
+  size_t worst_at_ = 0;
   uint32_t* indices_;
   double* sq_;
 };
@@ -131,8 +174,16 @@ void KdTree::Search(uint32_t id, const double* q, double* offset, double min_sq,
       const double dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
       sq[s] = dx * dx + dy * dy + dz * dz;
     }
-    for (uint32_t s = 0; s < n; ++s) {
-      if (sq[s] < r->worst()) r->Add(sq[s], order_[node.low + s]);
+    // Those below the worst on entry, as a bit mask: a branch for each
+    // point that may enter, not for each point scanned.
+    const double worst = r->worst();
+    uint64_t mask = 0;
+    for (uint32_t s = 0; s < n; ++s) mask |= uint64_t(sq[s] < worst) << s;
+    const uint32_t* order = &order_[node.low];
+    while (mask != 0) {
+      const int s = __builtin_ctzll(mask);
+      mask &= mask - 1;
+      if (sq[s] < r->worst()) r->Add(sq[s], order[s]);
     }
     return;
   }
@@ -181,8 +232,7 @@ bool KdTree::NearestWithin(const Eigen::Vector3d& query, double max_sq_dist, uin
 size_t KdTree::Knn(const Eigen::Vector3d& query, size_t k, uint32_t* indices,
                    double* sq_dists) const {
   if (size() == 0 || k == 0) return 0;
-  KnnResult result(std::min(k, size()), std::numeric_limits<double>::infinity(), indices,
-                   sq_dists);
+  KnnResult result(std::min(k, size()), indices, sq_dists);
   Run(query, &result);
   return result.count();
 }
@@ -190,7 +240,7 @@ size_t KdTree::Knn(const Eigen::Vector3d& query, size_t k, uint32_t* indices,
 size_t KdTree::KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist,
                          uint32_t* indices, double* sq_dists) const {
   if (size() == 0 || k == 0) return 0;
-  KnnResult result(std::min(k, size()), max_sq_dist, indices, sq_dists);
+  KnnSetResult result(std::min(k, size()), max_sq_dist, indices, sq_dists);
   Run(query, &result);
   return result.count();
 }
@@ -199,7 +249,7 @@ size_t KdTree::ApproxKnnWithin(const Eigen::Vector3d& query, size_t k, double ma
                                double eps, uint32_t* indices, double* sq_dists) const {
   if (size() == 0 || k == 0) return 0;
   const double scale = 1.0 / ((1.0 + std::max(0.0, eps)) * (1.0 + std::max(0.0, eps)));
-  KnnResult result(std::min(k, size()), max_sq_dist, indices, sq_dists, scale);
+  KnnSetResult result(std::min(k, size()), max_sq_dist, indices, sq_dists, scale);
   Run(query, &result);
   return result.count();
 }

@@ -15,9 +15,13 @@ namespace gtbench::registration {
 class KdTree {
  public:
   // Copies the coordinates; `points` may change or go away afterwards.
-  // `leaf_size` points at most per leaf (clamped to [1, kMaxLeaf]).
+  // `leaf_size` points at most per leaf (clamped to [1, kMaxLeaf]). 32 by
+  // default: a leaf's scan is one vectorised loop, cheaper than the node
+  // visits a smaller leaf adds (every method and pair ran 8-22 % faster
+  // than with 8; 48 was slower again, services/registration/README.md).
   static constexpr size_t kMaxLeaf = 64;
-  explicit KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size = 8);
+  static constexpr size_t kDefaultLeaf = 32;
+  explicit KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size = kDefaultLeaf);
   KdTree(const KdTree&) = delete;
   KdTree& operator=(const KdTree&) = delete;
 
@@ -31,17 +35,20 @@ class KdTree {
   // the order met; returns how many were written.
   size_t Knn(const Eigen::Vector3d& query, size_t k, uint32_t* indices, double* sq_dists) const;
 
-  // The k nearest closer than sqrt(max_sq_dist). With the distance to any
-  // k known points as the bound the answer is Knn's, found faster: the
-  // search never enters a branch beyond it.
+  // The k nearest closer than sqrt(max_sq_dist), as a set in no order (a
+  // neighbourhood's covariance needs no order; keeping one cost the
+  // search a sorted insertion per candidate). With the distance to any k
+  // known points as the bound the set is Knn's, found faster: the search
+  // never enters a branch beyond it.
   size_t KnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist, uint32_t* indices,
                    double* sq_dists) const;
 
   // KnnWithin, approximate: a branch is skipped when its cell distance
   // times (1 + eps)^2 exceeds the current k-th distance (Arya and Mount's
-  // (1 + eps) search, nanoflann's `eps`), so the i-th neighbour returned is
-  // within (1 + eps) of the true i-th. eps = 0 is KnnWithin exactly; eps
-  // must be >= 0. Distances returned are exact, for the points returned.
+  // (1 + eps) search, nanoflann's `eps`), so, sorted, the i-th neighbour
+  // returned is within (1 + eps) of the true i-th. eps = 0 is KnnWithin
+  // exactly; eps must be >= 0. Distances returned are exact, for the
+  // points returned.
   size_t ApproxKnnWithin(const Eigen::Vector3d& query, size_t k, double max_sq_dist, double eps,
                          uint32_t* indices, double* sq_dists) const;
 

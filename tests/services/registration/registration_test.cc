@@ -216,7 +216,7 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
   for (int i = 0; i < 20; ++i) points.push_back(points[size_t(i) * 7]);  // exact duplicates
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-1.0, 7.0);
-  for (size_t leaf : {1, 3, 8, 64}) {
+  for (size_t leaf : {1, 3, 8, 32, 64}) {
     const KdTree tree(points, leaf);
     ASSERT_EQ(tree.size(), points.size());
     std::vector<uint32_t> order = tree.leaf_order();
@@ -232,11 +232,16 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
         EXPECT_DOUBLE_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf << " rank " << j;
         EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
       }
+      // KnnWithin's set, in no order, is Knn's: the same 20 distances.
+      ASSERT_EQ(tree.KnnWithin(query, 20, std::numeric_limits<double>::infinity(), idx, sq), 20u);
+      for (int j = 0; j < 20; ++j) EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
+      std::sort(sq, sq + 20);
+      for (int j = 0; j < 20; ++j) EXPECT_DOUBLE_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf;
       // A bound between the 5th and 6th distance leaves exactly 5.
       const double bound = 0.5 * (sorted[4] + sorted[5]);
       if (sorted[4] < sorted[5]) {
         EXPECT_EQ(tree.KnnWithin(query, 20, bound, idx, sq), 5u);
-        EXPECT_DOUBLE_EQ(sq[4], sorted[4]);
+        EXPECT_DOUBLE_EQ(*std::max_element(sq, sq + 5), sorted[4]);
       }
       uint32_t nearest;
       double nearest_sq;
@@ -270,6 +275,11 @@ TEST(KdTreeTest, ApproxKnnIsExactAtZeroAndWithinOnePlusEps) {
     }
     for (double eps : {0.5, 2.0}) {
       ASSERT_EQ(tree.ApproxKnnWithin(query, 20, inf, eps, idx, sq), 20u);
+      // A set in no order: the guarantee is on the sorted one.
+      std::vector<std::pair<double, uint32_t>> found;
+      for (int j = 0; j < 20; ++j) found.emplace_back(sq[j], idx[j]);
+      std::sort(found.begin(), found.end());
+      for (int j = 0; j < 20; ++j) sq[j] = found[size_t(j)].first, idx[j] = found[size_t(j)].second;
       for (int j = 0; j < 20; ++j) {
         EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
         EXPECT_LE(std::sqrt(sq[j]), (1 + eps) * std::sqrt(sorted[size_t(j)]) * (1 + 1e-12));
