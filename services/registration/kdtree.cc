@@ -7,6 +7,10 @@
 #include <algorithm>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace gtbench::registration {
 namespace {
 
@@ -103,6 +107,34 @@ class KnnSetResult {
   double* sq_;
 };
 
+// Squared distances from q to a leaf's n <= 64 points, and the mask of
+// those below `worst`, two at a time where SSE2 is there (the same sums
+// in the same order: the scalar loop's answers, bit for bit).
+inline uint64_t LeafScan(const double* x, const double* y, const double* z, uint32_t n,
+                         const double* q, double worst, double* sq) {
+  uint64_t mask = 0;
+  uint32_t s = 0;
+#if defined(__SSE2__)
+  const __m128d qx = _mm_set1_pd(q[0]), qy = _mm_set1_pd(q[1]), qz = _mm_set1_pd(q[2]);
+  const __m128d w = _mm_set1_pd(worst);
+  for (; s + 2 <= n; s += 2) {
+    const __m128d dx = _mm_sub_pd(qx, _mm_loadu_pd(x + s));
+    const __m128d dy = _mm_sub_pd(qy, _mm_loadu_pd(y + s));
+    const __m128d dz = _mm_sub_pd(qz, _mm_loadu_pd(z + s));
+    const __m128d d =
+        _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+    _mm_storeu_pd(sq + s, d);
+    mask |= uint64_t(_mm_movemask_pd(_mm_cmplt_pd(d, w))) << s;
+  }
+#endif
+  for (; s < n; ++s) {
+    const double dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
+    sq[s] = dx * dx + dy * dy + dz * dz;
+    mask |= uint64_t(sq[s] < worst) << s;
+  }
+  return mask;
+}
+
 }  // namespace
 
 KdTree::KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size) {
@@ -163,22 +195,11 @@ void KdTree::Search(uint32_t id, const double* q, double* offset, double min_sq,
                     Result* r) const {
   const Node& node = nodes_[id];
   if (node.dim < 0) {
-    // Distances first (a loop the compiler vectorises), then the few that
-    // beat the current worst.
+    // Distances and the mask of those below the worst on entry first; then
+    // a branch for each point that may enter, not for each point scanned.
     double sq[kMaxLeaf];
     const uint32_t n = node.high - node.low;
-    const double* x = &x_[node.low];
-    const double* y = &y_[node.low];
-    const double* z = &z_[node.low];
-    for (uint32_t s = 0; s < n; ++s) {
-      const double dx = q[0] - x[s], dy = q[1] - y[s], dz = q[2] - z[s];
-      sq[s] = dx * dx + dy * dy + dz * dz;
-    }
-    // Those below the worst on entry, as a bit mask: a branch for each
-    // point that may enter, not for each point scanned.
-    const double worst = r->worst();
-    uint64_t mask = 0;
-    for (uint32_t s = 0; s < n; ++s) mask |= uint64_t(sq[s] < worst) << s;
+    uint64_t mask = LeafScan(&x_[node.low], &y_[node.low], &z_[node.low], n, q, r->worst(), sq);
     const uint32_t* order = &order_[node.low];
     while (mask != 0) {
       const int s = __builtin_ctzll(mask);

@@ -204,7 +204,7 @@ class Problem {
     const Eigen::Matrix3d Rt = R.transpose();
     const Eigen::Vector3d t = T.topRightCorner<3, 1>();
     const RegistrationMethod method = options_.method;
-    return ParallelReduce<System>(
+    System system = ParallelReduce<System>(
         options_.threads, source_.size(), System{},
         [&](size_t begin, size_t end, System* sys) {
           for (size_t s = begin; s < end; ++s) {
@@ -235,7 +235,6 @@ class Problem {
               // J^T W J = A^T W' A for W' = R^T W R = (R^T C_t R + C_s)^-1,
               // whose blocks are W', M = [p]x W' and -[p]x W' [p]x: half
               // the generic 6x6 product's work.
-              const Eigen::Matrix3d S = Skew(p);
               const Eigen::Matrix3d Wp =
                   FusedPlaneInverse(Rt * target_normals_[j], source_normals_[i]);
               const Eigen::Vector3d ep = Rt * e;
@@ -246,11 +245,26 @@ class Problem {
                                       : 1.0;
               sys->error += w * r2;
               if (error_only) continue;
-              const Eigen::Matrix3d M = w * (S * Wp);
-              sys->H.topLeftCorner<3, 3>().noalias() -= M * S;
-              sys->H.topRightCorner<3, 3>() += M;
-              sys->H.bottomLeftCorner<3, 3>() += M.transpose();
-              sys->H.bottomRightCorner<3, 3>() += w * Wp;
+              // M = w [p]x W' and -M [p]x with the skew's zeros left out
+              // (two products per entry, not three), the latter's lower
+              // triangle only.
+              const double x = p.x(), y = p.y(), z = p.z();
+              Eigen::Matrix3d M;
+              for (int c = 0; c < 3; ++c) {
+                M(0, c) = w * (y * Wp(2, c) - z * Wp(1, c));
+                M(1, c) = w * (z * Wp(0, c) - x * Wp(2, c));
+                M(2, c) = w * (x * Wp(1, c) - y * Wp(0, c));
+              }
+              Matrix6d& H = sys->H;
+              for (int r = 0; r < 3; ++r) {
+                H(r, 0) -= M(r, 1) * z - M(r, 2) * y;
+                if (r >= 1) H(r, 1) -= M(r, 2) * x - M(r, 0) * z;
+                if (r >= 2) H(r, 2) -= M(r, 0) * y - M(r, 1) * x;
+              }
+              for (int r = 0; r < 3; ++r) {
+                for (int c = 0; c < 3; ++c) H(3 + r, c) += M(c, r);
+                for (int c = 0; c <= r; ++c) H(3 + r, 3 + c) += w * Wp(r, c);
+              }
               sys->g.head<3>().noalias() += M * ep;
               sys->g.tail<3>() += w * We;
             } else {
@@ -267,6 +281,12 @@ class Problem {
           }
         },
         [](System* a, const System& b) { a->Add(b); });
+    // The sums fill H's lower triangle (GICP fills no more: LDLT reads no
+    // more); the information matrix is reported whole.
+    for (int r = 0; r < 6; ++r) {
+      for (int c = r + 1; c < 6; ++c) system.H(r, c) = system.H(c, r);
+    }
+    return system;
   }
 
   double InlierSquaredSum() const {
