@@ -17,8 +17,9 @@ class KdTree {
   // Copies the coordinates; `points` may change or go away afterwards.
   // `leaf_size` points at most per leaf (clamped to [1, kMaxLeaf]). 32 by
   // default: a leaf's scan is one vectorised loop, cheaper than the node
-  // visits a smaller leaf adds (every method and pair ran 8-22 % faster
-  // than with 8; 48 was slower again, services/registration/README.md).
+  // visits a smaller leaf adds (against 8: every method 10-22 % faster on
+  // the LiDAR pairs, 1-10 % on the bunny; 48 was slower again,
+  // services/registration/README.md).
   static constexpr size_t kMaxLeaf = 64;
   static constexpr size_t kDefaultLeaf = 32;
   explicit KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size = kDefaultLeaf);
