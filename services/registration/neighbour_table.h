@@ -12,7 +12,7 @@
 
 namespace gtbench::registration {
 
-// `indices` holds k per point (k = min(requested, points)), and
+// `indices` holds k per point, in no order (k = min(requested, points)), and
 // `radius_sq` the farthest one's squared distance r_j^2: every point
 // nearer than r_j is in the list. Empty (k 0): no lists; a radius of 0: a
 // list that proves nothing.
