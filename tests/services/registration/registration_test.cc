@@ -241,7 +241,8 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
       const double bound = 0.5 * (sorted[4] + sorted[5]);
       if (sorted[4] < sorted[5]) {
         EXPECT_EQ(tree.KnnWithin(query, 20, bound, idx, sq), 5u);
-        EXPECT_DOUBLE_EQ(*std::max_element(sq, sq + 5), sorted[4]);
+        std::sort(sq, sq + 5);
+        for (int j = 0; j < 5; ++j) EXPECT_DOUBLE_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf;
       }
       uint32_t nearest;
       double nearest_sq;
