@@ -62,9 +62,9 @@ class KnnResult {
 };
 
 // The k nearest as a set: appended until full, then each newcomer takes
-// the farthest's slot and the farthest is found again, by a scan without
-// branches. A sorted insertion's shifts and mispredicted loop exit, once
-// per candidate, were a fifth of the covariance pass.
+// the farthest's slot and the farthest is found again, by a vector scan
+// without branches. A sorted insertion's shifts and mispredicted loop
+// exit, once per candidate, were a fifth of the covariance pass.
 class KnnSetResult {
  public:
   KnnSetResult(size_t k, double max_sq, uint32_t* indices, double* sq, double prune_scale = 1.0)
@@ -72,20 +72,63 @@ class KnnSetResult {
   double worst() const { return worst_; }
   double prune_worst() const { return worst_ * prune_scale_; }
   void Add(double sq, uint32_t index) {
-    if (count_ < k_) {
+    if (count_ + 1 < k_) {
       sq_[count_] = sq;
-      indices_[count_] = index;
-      if (++count_ == k_) FindWorst();
+      indices_[count_++] = index;
       return;
     }
-    sq_[worst_at_] = sq;
-    indices_[worst_at_] = index;
-    FindWorst();
+    if (count_ < k_) {
+      Put(count_++, sq, index);
+      return;
+    }
+    Put(worst_at_, sq, index);
   }
   size_t count() const { return count_; }
 
  private:
-  void FindWorst() {
+  // Writes slot `at` and finds the farthest again (the first of equals,
+  // as the scalar loop). The scan reads the slots as they were, takes the
+  // newcomer from a register and stores it last: a 16-byte load over 8
+  // bytes just stored cannot be forwarded and waits for the store, which
+  // cost the covariance pass 17 %.
+  void Put(size_t at, double sq, uint32_t index) {
+    indices_[at] = index;
+#if defined(__SSE2__)
+    if (k_ <= 64) {
+      const __m128d fresh = _mm_set1_pd(sq), target = _mm_set1_pd(double(at));
+      const __m128d two = _mm_set1_pd(2.0);
+      const auto pair = [&](size_t j, __m128d lane) {
+        const __m128d m = _mm_cmpeq_pd(lane, target);
+        return _mm_or_pd(_mm_andnot_pd(m, _mm_loadu_pd(sq_ + j)), _mm_and_pd(m, fresh));
+      };
+      const size_t even = k_ & ~size_t{1};
+      const double tail = even < k_ ? (even == at ? sq : sq_[even]) : sq;
+      __m128d m0 = _mm_set1_pd(tail), m1 = m0;
+      __m128d lane = _mm_set_pd(1.0, 0.0);
+      size_t j = 0;
+      for (; j + 4 <= even; j += 4) {
+        m0 = _mm_max_pd(m0, pair(j, lane));
+        lane = _mm_add_pd(lane, two);
+        m1 = _mm_max_pd(m1, pair(j + 2, lane));
+        lane = _mm_add_pd(lane, two);
+      }
+      if (j < even) m0 = _mm_max_pd(m0, pair(j, lane));
+      m0 = _mm_max_pd(m0, m1);
+      m0 = _mm_max_pd(m0, _mm_unpackhi_pd(m0, m0));
+      worst_ = _mm_cvtsd_f64(m0);
+      const __m128d w = _mm_unpacklo_pd(m0, m0);
+      uint64_t eq = even < k_ ? uint64_t(tail == worst_) << even : 0;
+      lane = _mm_set_pd(1.0, 0.0);
+      for (j = 0; j < even; j += 2) {
+        eq |= uint64_t(_mm_movemask_pd(_mm_cmpeq_pd(pair(j, lane), w))) << j;
+        lane = _mm_add_pd(lane, two);
+      }
+      worst_at_ = eq != 0 ? size_t(__builtin_ctzll(eq)) : 0;
+      sq_[at] = sq;
+      return;
+    }
+#endif
+    sq_[at] = sq;
     // Four running maxima, so the compares do not wait on each other.
     double m[4] = {sq_[0], sq_[0], sq_[0], sq_[0]};
     size_t j = 0;
@@ -94,9 +137,9 @@ class KnnSetResult {
     }
     for (; j < k_; ++j) m[0] = std::max(m[0], sq_[j]);
     worst_ = std::max(std::max(m[0], m[1]), std::max(m[2], m[3]));
-    size_t at = 0;
-    for (size_t i = k_; i-- > 0;) at = sq_[i] == worst_ ? i : at;
-    worst_at_ = at;
+    size_t found = 0;
+    for (size_t i = k_; i-- > 0;) found = sq_[i] == worst_ ? i : found;
+    worst_at_ = found;
   }
   size_t k_;
   double worst_;  // the bound until full, then the farthest member

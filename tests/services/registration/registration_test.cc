@@ -253,6 +253,36 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
   }
 }
 
+// The set's vector scan takes pairs of slots, the odd k's last slot
+// alone, and k > 64 the scalar loop: every k of those shapes, on points
+// with exact duplicates (ties at the k-th), is brute force's k nearest.
+TEST(KdTreeTest, KnnWithinSetIsBruteForceForEveryK) {
+  std::vector<Eigen::Vector3d> points = MakeScene(60).points;
+  for (int i = 0; i < 40; ++i) points.push_back(points[size_t(i) * 5]);
+  const KdTree tree(points);
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> u(-1.0, 7.0);
+  for (size_t k : {1, 2, 3, 4, 5, 7, 20, 21, 63, 64, 65, 70}) {
+    std::vector<uint32_t> idx(k);
+    std::vector<double> sq(k);
+    for (int q = 0; q < 60; ++q) {
+      // Half the queries on a duplicated point, so the nearest tie.
+      const Eigen::Vector3d query =
+          q % 2 == 0 ? points[size_t(q) * 3] : Eigen::Vector3d(u(rng), u(rng), 0.5 * u(rng));
+      const auto [all, sorted] = BruteForceSquaredDistances(points, query);
+      ASSERT_EQ(tree.KnnWithin(query, k, std::numeric_limits<double>::infinity(), idx.data(),
+                               sq.data()),
+                k);
+      for (size_t j = 0; j < k; ++j) EXPECT_EQ(all[idx[j]], sq[j]) << "k " << k;
+      std::vector<uint32_t> distinct = idx;
+      std::sort(distinct.begin(), distinct.end());
+      EXPECT_EQ(std::unique(distinct.begin(), distinct.end()), distinct.end()) << "k " << k;
+      std::sort(sq.begin(), sq.end());
+      for (size_t j = 0; j < k; ++j) ASSERT_EQ(sq[j], sorted[j]) << "k " << k << " rank " << j;
+    }
+  }
+}
+
 // eps = 0 is the exact search, bit for bit; eps > 0 keeps Arya and
 // Mount's guarantee: the i-th returned is within (1 + eps) of the true i-th
 // (brute force), and its distance is exact for the point it names.
