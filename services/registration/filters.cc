@@ -135,21 +135,32 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
     std::vector<uint32_t> idx(want);
     std::vector<double> sq(want);
     size_t found = 0;
+    const auto search = [&](uint32_t i, double bound) {
+      return eps > 0 ? tree.ApproxKnnWithin(points[i], want, bound, eps, idx.data(), sq.data())
+                     : tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
+    };
     for (size_t s = begin; s < end; ++s) {
       const uint32_t i = order[s];
       // The previous query is a neighbour in leaf order: the farthest of
       // its k neighbours bounds this query's k-th distance, which prunes
       // part of the search. The margin keeps ties at the bound inside.
       double bound = std::numeric_limits<double>::infinity();
+      double guess = bound;
       if (found == want) {
         bound = 0;
         for (size_t j = 0; j < found; ++j) {
           bound = std::max(bound, (points[idx[j]] - points[i]).squaredNorm());
         }
         bound = bound * (1 + 1e-9) + 1e-300;
+        // A tighter guess, 1.5 times the previous query's k-th squared
+        // distance: when k points lie within it they are the k nearest,
+        // found with few replacements in the set; when not (8-15 % of the
+        // queries on the LiDAR pairs), the search runs again with the
+        // bound. 1.5 was the fastest of 1.0-2.5 on all four pairs.
+        guess = 1.5 * *std::max_element(sq.begin(), sq.end());
       }
-      found = eps > 0 ? tree.ApproxKnnWithin(points[i], want, bound, eps, idx.data(), sq.data())
-                      : tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
+      found = guess < bound ? search(i, guess) : 0;
+      if (found < want) found = search(i, bound);
       // One pass: sum and sum of outer products, centred on the query
       // point so the subtraction loses nothing for far-off coordinates.
       const Eigen::Vector3d& origin = points[i];

@@ -321,6 +321,63 @@ TEST(KdTreeTest, ApproxKnnIsExactAtZeroAndWithinOnePlusEps) {
   EXPECT_GT(differ, 0u);  // the pruning does prune on this cloud
 }
 
+// Each neighbourhood, however the search found it (a guessed bound that
+// held, or the safe bound after a guess that fell short), is brute force's
+// k nearest: the list's distances, its radius and the covariance. The
+// clusters' densities differ 300-fold, so guesses made in one fall short
+// in the next; the real scan is what the benchmark registers.
+TEST(CovarianceTest, NeighbourhoodsAreBruteForceAcrossDensities) {
+  std::mt19937 rng(31);
+  std::vector<Eigen::Vector3d> clustered;
+  for (double sigma : {0.01, 0.3, 3.0}) {
+    std::normal_distribution<double> g(0, sigma);
+    const Eigen::Vector3d centre = Eigen::Vector3d::Constant(4 * sigma);
+    for (int i = 0; i < 700; ++i) clustered.push_back(centre + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  }
+  std::vector<std::vector<Eigen::Vector3d>> clouds = {clustered};
+  if (std::filesystem::exists(::gtbench::testing::SharedDataPath("scans/small_gicp/source.ply"))) {
+    absl::StatusOr<PointCloud> raw =
+        ReadPointCloudFile(::gtbench::testing::SharedDataPath("scans/small_gicp/source.ply"));
+    ASSERT_TRUE(raw.ok()) << raw.status();
+    clouds.push_back(VoxelGridDownsample(*raw, 0.25)->points);
+  }
+  const size_t k = 20;
+  for (const std::vector<Eigen::Vector3d>& points : clouds) {
+    const KdTree tree(points);
+    NeighbourTable table;
+    const std::vector<Eigen::Matrix3d> cov = NeighbourhoodCovariances(points, tree, int(k), 1, 0.0, &table);
+    ASSERT_EQ(table.k, k);
+    size_t compared = 0;
+    for (size_t i = 0; i < points.size(); ++i) {
+      std::vector<std::pair<double, uint32_t>> all;
+      for (size_t j = 0; j < points.size(); ++j) {
+        all.emplace_back((points[j] - points[i]).squaredNorm(), uint32_t(j));
+      }
+      std::partial_sort(all.begin(), all.begin() + k + 1, all.end());
+      std::vector<double> listed;
+      for (size_t c = 0; c < k; ++c) {
+        listed.push_back((points[table.indices[i * k + c]] - points[i]).squaredNorm());
+      }
+      std::sort(listed.begin(), listed.end());
+      for (size_t c = 0; c < k; ++c) ASSERT_DOUBLE_EQ(listed[c], all[c].first) << i << " rank " << c;
+      ASSERT_DOUBLE_EQ(table.radius_sq[i], all[k - 1].first) << i;
+      if (!(all[k - 1].first < all[k].first)) continue;  // a tie at the k-th: either set is right
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (size_t c = 0; c < k; ++c) mean += points[all[c].second] - points[i];
+      mean /= double(k);
+      Eigen::Matrix3d expected = Eigen::Matrix3d::Zero();
+      for (size_t c = 0; c < k; ++c) {
+        const Eigen::Vector3d d = points[all[c].second] - points[i] - mean;
+        expected += d * d.transpose();
+      }
+      expected /= double(k);
+      ASSERT_LE((cov[i] - expected).cwiseAbs().maxCoeff(), 1e-9 * expected.norm() + 1e-15) << i;
+      ++compared;
+    }
+    EXPECT_GT(compared, points.size() * 9 / 10);
+  }
+}
+
 // On a real scan (small_gicp's source, 0.25 m voxels, as the benchmark
 // uses it): with eps = 1 the covariances' smallest-eigenvalue direction
 // (the GICP disc's normal) moves, which is why eps is 0 by default.
