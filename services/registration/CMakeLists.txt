@@ -7,6 +7,7 @@ find_package(PCL 1.13 REQUIRED COMPONENTS common io kdtree search features regis
 
 gtb_library(gtb_registration_core
   SOURCES filters.cc kdtree.cc neighbour_table.cc pose_graph.cc registration.cc
+          smallest_eigenvector.cc
           sequence_registration.cc statistical_filters.cc
   DEPS gtb_pointcloud gtb_stats gtb_base Eigen3::Eigen TBB::tbb)
 # The hot loops (k-NN, the Gauss-Newton sums) unroll and vectorise further
@@ -56,7 +57,7 @@ set(REG_TESTS ${PROJECT_SOURCE_DIR}/tests/services/registration)
 gtb_test(gtbench_registration_core_tests
   SOURCES ${REG_TESTS}/filters_test.cc
           ${REG_TESTS}/statistical_filters_test.cc ${REG_TESTS}/registration_test.cc
-          ${REG_TESTS}/pose_graph_test.cc
+          ${REG_TESTS}/pose_graph_test.cc ${REG_TESTS}/smallest_eigenvector_test.cc
           ${REG_TESTS}/cloud_entropy_test.cc ${REG_TESTS}/rotating_table_test.cc
           ${REG_TESTS}/cloud_commands_test.cc
           ${REG_TESTS}/control_points_test.cc ${REG_TESTS}/control_points_command_test.cc

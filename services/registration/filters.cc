@@ -6,11 +6,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include <Eigen/Eigenvalues>
-
 #include "common/strings/str_cat.h"
 #include "services/registration/kdtree.h"
 #include "services/registration/parallel.h"
+#include "services/registration/smallest_eigenvector.h"
 
 namespace gtbench::registration {
 namespace {
@@ -132,35 +131,43 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
   const std::vector<uint32_t>& order = tree.leaf_order();
   const size_t want = std::min(size_t(std::max(1, k)), points.size());
   ParallelForRanges(threads, order.size(), [&](size_t begin, size_t end) {
-    std::vector<uint32_t> idx(want);
+    // Two lists in turn: the previous query's neighbours bound this one's.
+    std::vector<uint32_t> lists[2] = {std::vector<uint32_t>(want), std::vector<uint32_t>(want)};
     std::vector<double> sq(want);
     size_t found = 0;
-    const auto search = [&](uint32_t i, double bound) {
-      return eps > 0 ? tree.ApproxKnnWithin(points[i], want, bound, eps, idx.data(), sq.data())
-                     : tree.KnnWithin(points[i], want, bound, idx.data(), sq.data());
-    };
+    double previous_kth = 0;
     for (size_t s = begin; s < end; ++s) {
       const uint32_t i = order[s];
-      // The previous query is a neighbour in leaf order: the farthest of
-      // its k neighbours bounds this query's k-th distance, which prunes
-      // part of the search. The margin keeps ties at the bound inside.
-      double bound = std::numeric_limits<double>::infinity();
-      double guess = bound;
-      if (found == want) {
-        bound = 0;
-        for (size_t j = 0; j < found; ++j) {
-          bound = std::max(bound, (points[idx[j]] - points[i]).squaredNorm());
+      const std::vector<uint32_t>& previous = lists[(s - begin + 1) % 2];
+      std::vector<uint32_t>& current = lists[(s - begin) % 2];
+      const auto search = [&](double bound) {
+        uint32_t* out = current.data();
+        return eps > 0 ? tree.ApproxKnnWithin(points[i], want, bound, eps, out, sq.data())
+                       : tree.KnnWithin(points[i], want, bound, out, sq.data());
+      };
+      const bool seeded = found == want;
+      // A guess first, 1.5 times the previous query's k-th squared
+      // distance: when k points lie within it they are the k nearest,
+      // found with few replacements in the set. 1.5 was the fastest of
+      // 1.0-2.5 on all four pairs.
+      found = seeded ? search(1.5 * previous_kth) : 0;
+      if (found < want) {
+        // The guess fell short (8-15 % of the queries on the LiDAR pairs):
+        // the previous query is a neighbour in leaf order, so the farthest
+        // of its k neighbours from this point bounds the k-th distance,
+        // which still prunes. The margin keeps ties at the bound inside.
+        double bound = std::numeric_limits<double>::infinity();
+        if (seeded) {
+          bound = 0;
+          for (uint32_t j : previous) {
+            bound = std::max(bound, (points[j] - points[i]).squaredNorm());
+          }
+          bound = bound * (1 + 1e-9) + 1e-300;
         }
-        bound = bound * (1 + 1e-9) + 1e-300;
-        // A tighter guess, 1.5 times the previous query's k-th squared
-        // distance: when k points lie within it they are the k nearest,
-        // found with few replacements in the set; when not (8-15 % of the
-        // queries on the LiDAR pairs), the search runs again with the
-        // bound. 1.5 was the fastest of 1.0-2.5 on all four pairs.
-        guess = 1.5 * *std::max_element(sq.begin(), sq.end());
+        found = search(bound);
       }
-      found = guess < bound ? search(i, guess) : 0;
-      if (found < want) found = search(i, bound);
+      previous_kth = found > 0 ? *std::max_element(sq.begin(), sq.begin() + found) : 0;
+      const std::vector<uint32_t>& idx = current;
       // One pass: sum and sum of outer products, centred on the query
       // point so the subtraction loses nothing for far-off coordinates.
       const Eigen::Vector3d& origin = points[i];
@@ -197,9 +204,7 @@ absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& opti
                            const double*, size_t) {
                          cloud->covariances[i] = cov;
                          if (!normals) return;
-                         Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-                         eig.computeDirect(cov);
-                         Eigen::Vector3d n = eig.eigenvectors().col(0);
+                         Eigen::Vector3d n = SmallestEigenvector(cov);
                          if (n.dot(options.viewpoint - cloud->points[i]) < 0) n = -n;
                          cloud->normals[i] = n;
                        });

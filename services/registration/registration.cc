@@ -10,7 +10,6 @@
 #include <optional>
 
 #include <Eigen/Cholesky>
-#include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
@@ -20,6 +19,7 @@
 #include "services/registration/kdtree.h"
 #include "services/registration/neighbour_table.h"
 #include "services/registration/parallel.h"
+#include "services/registration/smallest_eigenvector.h"
 
 namespace gtbench::registration {
 namespace {
@@ -59,9 +59,7 @@ std::vector<Eigen::Vector3d> PlaneNormals(const std::vector<Eigen::Matrix3d>& co
   std::vector<Eigen::Vector3d> out(covariances.size());
   ParallelForRanges(threads, covariances.size(), [&](size_t begin, size_t end) {
     for (size_t i = begin; i < end; ++i) {
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-      eig.computeDirect(covariances[i]);
-      out[i] = eig.eigenvectors().col(0);
+      out[i] = SmallestEigenvector(covariances[i]);
     }
   });
   return out;

@@ -332,7 +332,9 @@ TEST(CovarianceTest, NeighbourhoodsAreBruteForceAcrossDensities) {
   for (double sigma : {0.01, 0.3, 3.0}) {
     std::normal_distribution<double> g(0, sigma);
     const Eigen::Vector3d centre = Eigen::Vector3d::Constant(4 * sigma);
-    for (int i = 0; i < 700; ++i) clustered.push_back(centre + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    for (int i = 0; i < 700; ++i) {
+      clustered.push_back(centre + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    }
   }
   std::vector<std::vector<Eigen::Vector3d>> clouds = {clustered};
   if (std::filesystem::exists(::gtbench::testing::SharedDataPath("scans/small_gicp/source.ply"))) {
@@ -345,7 +347,8 @@ TEST(CovarianceTest, NeighbourhoodsAreBruteForceAcrossDensities) {
   for (const std::vector<Eigen::Vector3d>& points : clouds) {
     const KdTree tree(points);
     NeighbourTable table;
-    const std::vector<Eigen::Matrix3d> cov = NeighbourhoodCovariances(points, tree, int(k), 1, 0.0, &table);
+    const std::vector<Eigen::Matrix3d> cov =
+        NeighbourhoodCovariances(points, tree, int(k), 1, 0.0, &table);
     ASSERT_EQ(table.k, k);
     size_t compared = 0;
     for (size_t i = 0; i < points.size(); ++i) {
@@ -359,7 +362,9 @@ TEST(CovarianceTest, NeighbourhoodsAreBruteForceAcrossDensities) {
         listed.push_back((points[table.indices[i * k + c]] - points[i]).squaredNorm());
       }
       std::sort(listed.begin(), listed.end());
-      for (size_t c = 0; c < k; ++c) ASSERT_DOUBLE_EQ(listed[c], all[c].first) << i << " rank " << c;
+      for (size_t c = 0; c < k; ++c) {
+        ASSERT_DOUBLE_EQ(listed[c], all[c].first) << i << " rank " << c;
+      }
       ASSERT_DOUBLE_EQ(table.radius_sq[i], all[k - 1].first) << i;
       if (!(all[k - 1].first < all[k].first)) continue;  // a tie at the k-th: either set is right
       Eigen::Vector3d mean = Eigen::Vector3d::Zero();
