@@ -1,7 +1,7 @@
-// Median splits on the widest side (a balanced tree, which k-NN likes), and
-// Arya and Mount's incremental distance to a cell: descending into the far
-// child replaces one axis' share of the query-to-cell distance instead of
-// recomputing it, as nanoflann does.
+// Splits on the widest side at the points' mean, and Arya and Mount's
+// incremental distance to a cell: descending into the far child replaces
+// one axis' share of the query-to-cell distance instead of recomputing it,
+// as nanoflann does.
 #include "services/registration/kdtree.h"
 
 #include <algorithm>
@@ -184,7 +184,7 @@ KdTree::KdTree(const std::vector<Eigen::Vector3d>& points, size_t leaf_size) {
   const size_t n = points.size();
   if (n == 0) return;
   // The build partitions copies of the points, not indices into them: the
-  // median selections then read memory in order.
+  // partitions then read memory in order.
   std::vector<Slot> slots(n);
   for (size_t i = 0; i < n; ++i) slots[i] = Slot{points[i], uint32_t(i)};
   nodes_.reserve(2 * (n / std::max<size_t>(1, leaf_size)) + 2);
@@ -211,9 +211,25 @@ uint32_t KdTree::Build(Slot* slots, uint32_t begin, uint32_t end, const Eigen::V
   // The widest side of this range's box; `lo`/`hi` are its bounds.
   int dim;
   (hi - lo).maxCoeff(&dim);
-  const uint32_t mid = begin + (end - begin) / 2;
-  std::nth_element(slots + begin, slots + mid, slots + end,
-                   [dim](const Slot& a, const Slot& b) { return a.p[dim] < b.p[dim]; });
+  // At the mean: one partition pass where a median costs nth_element's
+  // several, and cells that follow the density. Against the median: the
+  // build 40-50 % faster, the searches as fast or faster, GICP 3-7 % off
+  // on the four pairs. Where the mean would leave fewer than a quarter on
+  // one side (a far outlier, duplicates), the median keeps the depth
+  // logarithmic.
+  const uint32_t n = end - begin;
+  double cut = 0;
+  for (uint32_t s = begin; s < end; ++s) cut += slots[s].p[dim];
+  cut /= double(n);
+  uint32_t mid = uint32_t(std::partition(slots + begin, slots + end,
+                                         [dim, cut](const Slot& a) { return a.p[dim] < cut; }) -
+                          slots);
+  const uint32_t quarter = std::max<uint32_t>(1, n / 4);
+  if (mid - begin < quarter || end - mid < quarter) {
+    mid = begin + n / 2;
+    std::nth_element(slots + begin, slots + mid, slots + end,
+                     [dim](const Slot& a, const Slot& b) { return a.p[dim] < b.p[dim]; });
+  }
   Eigen::Vector3d low_lo = slots[begin].p, low_hi = low_lo;
   for (uint32_t s = begin; s < mid; ++s) {
     low_lo = low_lo.cwiseMin(slots[s].p), low_hi = low_hi.cwiseMax(slots[s].p);

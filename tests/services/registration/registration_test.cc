@@ -253,6 +253,37 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
   }
 }
 
+// Clouds the mean split handles badly: coordinates growing 1.5-fold (the
+// mean sits near the top, so every split falls back to the median), one
+// point a kilometre off, and 300 copies of one point (no split separates
+// them). The tree builds at every leaf size and answers as brute force.
+TEST(KdTreeTest, SkewedAndDuplicatedCloudsStayExact) {
+  std::vector<std::vector<Eigen::Vector3d>> clouds(3);
+  for (int i = 0; i < 200; ++i) clouds[0].emplace_back(std::pow(1.5, i % 60), 0.01 * i, 0);
+  clouds[1] = MakeScene(60).points;
+  clouds[1].emplace_back(1000.0, 0, 0);
+  clouds[2].assign(300, Eigen::Vector3d(1, 2, 3));
+  clouds[2].emplace_back(1, 2, 4);
+  std::mt19937 rng(13);
+  for (const std::vector<Eigen::Vector3d>& points : clouds) {
+    for (size_t leaf : {1, 4, 32}) {
+      const KdTree tree(points, leaf);
+      ASSERT_EQ(tree.size(), points.size());
+      std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+      for (int q = 0; q < 40; ++q) {
+        const Eigen::Vector3d query = points[pick(rng)] + Eigen::Vector3d(0.3, -0.2, 0.1);
+        const auto [all, sorted] = BruteForceSquaredDistances(points, query);
+        uint32_t idx[10];
+        double sq[10];
+        ASSERT_EQ(tree.Knn(query, 10, idx, sq), 10u);
+        for (int j = 0; j < 10; ++j) {
+          ASSERT_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf << " rank " << j;
+        }
+      }
+    }
+  }
+}
+
 // The set's vector scan takes pairs of slots, the odd k's last slot
 // alone, and k > 64 the scalar loop: every k of those shapes, on points
 // with exact duplicates (ties at the k-th), is brute force's k nearest.
