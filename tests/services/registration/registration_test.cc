@@ -47,6 +47,20 @@ std::pair<std::vector<double>, std::vector<double>> BruteForceSquaredDistances(
   return {all, sorted};
 }
 
+// Knn's k, nearest first, are brute force's k nearest, and each distance
+// is the one to the point it names.
+void ExpectKnnIsBruteForce(const KdTree& tree, const std::vector<Eigen::Vector3d>& points,
+                           const Eigen::Vector3d& query, size_t k, size_t leaf) {
+  const auto [all, sorted] = BruteForceSquaredDistances(points, query);
+  std::vector<uint32_t> idx(k);
+  std::vector<double> sq(k);
+  ASSERT_EQ(tree.Knn(query, k, idx.data(), sq.data()), k) << "leaf " << leaf;
+  for (size_t j = 0; j < k; ++j) {
+    EXPECT_DOUBLE_EQ(sq[j], sorted[j]) << "leaf " << leaf << " rank " << j;
+    EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]) << "leaf " << leaf;
+  }
+}
+
 // Source = T^-1 applied to the target's own points, so the exact answer is T.
 TEST_P(MethodTest, RecoversExactTransformOfTheSameSamples) {
   const PointCloud target = MakeScene();
@@ -224,14 +238,10 @@ TEST(KdTreeTest, KnnAndBoundedNearestMatchBruteForce) {
     for (size_t i = 0; i < order.size(); ++i) ASSERT_EQ(order[i], i);  // a permutation
     for (int q = 0; q < 200; ++q) {
       const Eigen::Vector3d query(u(rng), u(rng), 0.5 * u(rng));
+      ExpectKnnIsBruteForce(tree, points, query, 20, leaf);
       const auto [all, sorted] = BruteForceSquaredDistances(points, query);
       uint32_t idx[20];
       double sq[20];
-      ASSERT_EQ(tree.Knn(query, 20, idx, sq), 20u);
-      for (int j = 0; j < 20; ++j) {
-        EXPECT_DOUBLE_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf << " rank " << j;
-        EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
-      }
       // KnnWithin's set, in no order, is Knn's: the same 20 distances.
       ASSERT_EQ(tree.KnnWithin(query, 20, std::numeric_limits<double>::infinity(), idx, sq), 20u);
       for (int j = 0; j < 20; ++j) EXPECT_DOUBLE_EQ(all[idx[j]], sq[j]);
@@ -271,14 +281,8 @@ TEST(KdTreeTest, SkewedAndDuplicatedCloudsStayExact) {
       ASSERT_EQ(tree.size(), points.size());
       std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
       for (int q = 0; q < 40; ++q) {
-        const Eigen::Vector3d query = points[pick(rng)] + Eigen::Vector3d(0.3, -0.2, 0.1);
-        const auto [all, sorted] = BruteForceSquaredDistances(points, query);
-        uint32_t idx[10];
-        double sq[10];
-        ASSERT_EQ(tree.Knn(query, 10, idx, sq), 10u);
-        for (int j = 0; j < 10; ++j) {
-          ASSERT_EQ(sq[j], sorted[size_t(j)]) << "leaf " << leaf << " rank " << j;
-        }
+        ExpectKnnIsBruteForce(tree, points, points[pick(rng)] + Eigen::Vector3d(0.3, -0.2, 0.1),
+                              10, leaf);
       }
     }
   }
