@@ -123,7 +123,7 @@ namespace {
 
 // k-NN sample covariance (divided by the neighbours found) of each point,
 // visited in the tree's leaf order so consecutive queries share cached
-// nodes; `then(i, cov, indices, sq_dists, found)` runs on the same thread
+// nodes; `then(i, cov, indices, kth_sq, found)` runs on the same thread
 // right after.
 template <typename Then>
 void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTree& tree, int k,
@@ -166,21 +166,22 @@ void ForEachNeighbourhood(const std::vector<Eigen::Vector3d>& points, const KdTr
         }
         found = search(bound);
       }
+      // The farthest found: the next query's guess and the list's radius.
       previous_kth = found > 0 ? *std::max_element(sq.begin(), sq.begin() + found) : 0;
-      const std::vector<uint32_t>& idx = current;
       // One pass: sum and sum of outer products, centred on the query
       // point so the subtraction loses nothing for far-off coordinates.
       const Eigen::Vector3d& origin = points[i];
       Eigen::Vector3d sum = Eigen::Vector3d::Zero();
       Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
       for (size_t j = 0; j < found; ++j) {
-        const Eigen::Vector3d d = points[idx[j]] - origin;
+        const Eigen::Vector3d d = points[current[j]] - origin;
         sum += d;
         outer.noalias() += d * d.transpose();
       }
       const double inv = 1.0 / double(found);
       const Eigen::Vector3d mean = sum * inv;
-      then(i, Eigen::Matrix3d(outer * inv - mean * mean.transpose()), idx.data(), sq.data(), found);
+      then(i, Eigen::Matrix3d(outer * inv - mean * mean.transpose()), current.data(), previous_kth,
+           found);
     }
   });
 }
@@ -200,8 +201,8 @@ absl::Status EstimateNeighbourhoods(PointCloud* cloud, const NormalOptions& opti
   if (normals) cloud->normals.resize(cloud->size());
   cloud->covariances.resize(cloud->size());
   ForEachNeighbourhood(cloud->points, tree, options.k, options.threads, options.knn_eps,
-                       [&](uint32_t i, const Eigen::Matrix3d& cov, const uint32_t*,
-                           const double*, size_t) {
+                       [&](uint32_t i, const Eigen::Matrix3d& cov, const uint32_t*, double,
+                           size_t) {
                          cloud->covariances[i] = cov;
                          if (!normals) return;
                          Eigen::Vector3d n = SmallestEigenvector(cov);
@@ -234,13 +235,13 @@ std::vector<Eigen::Matrix3d> NeighbourhoodCovariances(const std::vector<Eigen::V
   }
   ForEachNeighbourhood(points, tree, std::max(1, k), threads, knn_eps,
                        [&](uint32_t i, const Eigen::Matrix3d& cov, const uint32_t* idx,
-                           const double* sq, size_t found) {
+                           double kth_sq, size_t found) {
                          out[i] = cov;
                          if (!fill) return;
                          std::copy(idx, idx + found, &table->indices[i * want]);
                          // A short list (never, with the bound ForEachNeighbourhood
                          // sets) proves nothing: radius 0. The list is in no order.
-                         table->radius_sq[i] = found == want ? *std::max_element(sq, sq + found) : 0;
+                         table->radius_sq[i] = found == want ? kth_sq : 0;
                        });
   return out;
 }
