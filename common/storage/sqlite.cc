@@ -2,6 +2,8 @@
 
 #include <sqlite3.h>
 
+#include <algorithm>
+#include <chrono>
 #include <utility>
 
 #include "absl/strings/ascii.h"
@@ -151,6 +153,33 @@ std::string_view Statement::sql() const {
 
 // --- Database ---------------------------------------------------------------
 
+namespace {
+
+// The journal mode after asking for WAL. Switching a file to WAL takes its
+// exclusive lock; connections opening a fresh file at once can each hold
+// the shared lock while wanting that one, and SQLite then answers
+// SQLITE_BUSY at once, without the busy handler (waiting could only
+// deadlock). So the switch is retried here, within the busy timeout.
+// Without it, two processes migrating a fresh file at once failed 27 runs
+// of 60 (SqlMigrationsTest), and every run of the 4-process test failed.
+absl::StatusOr<std::string> EnableWal(Database& db, int busy_timeout_ms) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::milliseconds(busy_timeout_ms);
+  for (int wait_ms = 1;; wait_ms = std::min(2 * wait_ms, 50)) {
+    absl::StatusOr<std::string> mode = [&db]() -> absl::StatusOr<std::string> {
+      GTB_ASSIGN_OR_RETURN(Statement wal, db.Prepare("PRAGMA journal_mode=WAL"));
+      GTB_ASSIGN_OR_RETURN(bool has_row, wal.Step());
+      return has_row ? absl::AsciiStrToLower(wal.ColumnText(0)) : std::string();
+    }();
+    if (!absl::IsUnavailable(mode.status()) || std::chrono::steady_clock::now() >= deadline) {
+      return mode;
+    }
+    sqlite3_sleep(wait_ms);
+  }
+}
+
+}  // namespace
+
 absl::StatusOr<Database> Database::Open(const std::string& path, const DatabaseOptions& options) {
   sqlite3* raw = nullptr;
   const int flags = options.read_only
@@ -170,9 +199,7 @@ absl::StatusOr<Database> Database::Open(const std::string& path, const DatabaseO
     return db;
   }
 
-  GTB_ASSIGN_OR_RETURN(Statement wal, db.Prepare("PRAGMA journal_mode=WAL"));
-  GTB_ASSIGN_OR_RETURN(bool has_row, wal.Step());
-  const std::string mode = has_row ? absl::AsciiStrToLower(wal.ColumnText(0)) : "";
+  GTB_ASSIGN_OR_RETURN(const std::string mode, EnableWal(db, options.busy_timeout_ms));
   const bool in_memory = path.empty() || path == ":memory:" || mode == "memory";
   if (mode != "wal" && !in_memory) {
     return absl::FailedPreconditionError(

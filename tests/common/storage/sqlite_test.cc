@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -10,6 +11,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "tests/support/child_process.h"
 
 namespace gtbench {
 namespace {
@@ -64,6 +67,29 @@ TEST_F(SqliteTest, OpenTurnsOnWalForeignKeysAndNormalSync) {
 
   ASSERT_TRUE(db.Exec("CREATE TABLE t(x INTEGER)").ok());
   EXPECT_TRUE(fs::exists(DbPath() + "-wal"));
+}
+
+// Processes opening one fresh file at once all get it in WAL mode, as two
+// servers started together on a new database. The switch takes the file's
+// exclusive lock; when two openers have both read the fresh header, SQLite
+// answers one of them SQLITE_BUSY at once, without the busy handler (a
+// wait there could deadlock), and Open retries it within the busy timeout.
+TEST_F(SqliteTest, ProcessesOpeningOneFreshFileAtOnceAllGetWal) {
+  const std::string path = DbPath();
+  for (int round = 0; round < 30; ++round) {
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(path + suffix);
+    const auto start = std::chrono::steady_clock::now() + std::chrono::milliseconds(20);
+    std::vector<pid_t> children;
+    for (int c = 0; c < 4; ++c) {
+      children.push_back(testing::StartChild([&path, start] {
+        while (std::chrono::steady_clock::now() < start) {
+        }  // a spin starts them closer together than a sleep
+        absl::StatusOr<Database> db = Database::Open(path);
+        return db.ok() && QueryText(*db, "PRAGMA journal_mode") == "wal";
+      }));
+    }
+    for (pid_t child : children) ASSERT_EQ(testing::WaitChild(child), 0) << "round " << round;
+  }
 }
 
 TEST_F(SqliteTest, InMemoryDatabaseOpensWithoutWal) {

@@ -1,12 +1,10 @@
 #include "tests/common/storage/sql/backends.h"
 
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
-#include <functional>
 
 #include "common/strings/str_cat.h"
 
@@ -73,20 +71,6 @@ std::unique_ptr<ConnectionPool> SqlBackendTest::OpenPool(int size) {
   auto pool = OpenDatabase(url_, options);
   EXPECT_TRUE(pool.ok()) << pool.status();
   return pool.ok() ? std::move(*pool) : nullptr;
-}
-
-pid_t StartChild(const std::function<bool()>& body) {
-  const pid_t pid = fork();
-  // _exit: no gtest teardown, no atexit handlers over the parent's state.
-  if (pid == 0) _exit(body() ? 0 : 1);
-  return pid;
-}
-
-int WaitChild(pid_t pid) {
-  if (pid < 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) != pid) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
 }  // namespace gtbench::sql::testing

@@ -5,14 +5,12 @@
 
 #include <gtest/gtest.h>
 
-#include <sys/types.h>
-
-#include <functional>
 #include <memory>
 #include <string>
 
 #include "common/storage/sql/connection.h"
 #include "common/storage/sql/pool.h"
+#include "tests/support/child_process.h"
 
 namespace gtbench::sql::testing {
 
@@ -50,13 +48,8 @@ std::string BackendName(const ::testing::TestParamInfo<Dialect>& info);
                                              ::gtbench::sql::Dialect::kPostgres),            \
                            ::gtbench::sql::testing::BackendName)
 
-// Runs `body` in a forked child process (exit code 0 when it returns true).
-// For "another process" tests: the child shares nothing with this process
-// but the database URL. Fork before this process starts any thread (a
-// listener, a pool's): the child of a threaded process may inherit a lock
-// another thread held and hang on it. WaitChild returns the exit code (-1:
-// fork failed).
-pid_t StartChild(const std::function<bool()>& body);
-int WaitChild(pid_t pid);
+// "Another process" tests fork a child that shares only the database URL.
+using ::gtbench::testing::StartChild;
+using ::gtbench::testing::WaitChild;
 
 }  // namespace gtbench::sql::testing
